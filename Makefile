@@ -1,0 +1,61 @@
+# lbm_drum: two set-up commands on a fresh Debian 12 machine.
+#   make run   installs what is missing (as root, with apt-get), builds Release into build/, runs the demo
+#   make test  the same set-up, then the whole CTest suite
+# Other targets: build, deps, quick (ctest -L quick), sanitize (ASan+UBSan build running the quick tests),
+# format (clang-format in place), format-check, clean.
+
+BUILD    ?= build
+SAN_BUILD ?= build-sanitize
+JOBS     ?= $(shell nproc)
+CTEST_JOBS ?= $(JOBS)
+
+DEB_PACKAGES := build-essential cmake git pkg-config libeigen3-dev libhdf5-dev libvtk9-dev \
+  libtomlplusplus-dev libcli11-dev libfmt-dev libgtest-dev clang-format \
+  python3-numpy python3-matplotlib python3-vtk9 python3-h5py
+
+.PHONY: all deps build run test quick sanitize format format-check clean
+
+all: build
+
+deps:
+	@missing=""; for p in $(DEB_PACKAGES); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  if [ "$$(id -u)" = 0 ]; then \
+	    echo "Installing Debian packages:$$missing"; \
+	    apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends $$missing; \
+	  else \
+	    echo "Missing Debian packages:$$missing"; echo "Install them as root: apt-get install$$missing"; exit 1; \
+	  fi; \
+	fi
+
+$(BUILD)/CMakeCache.txt:
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
+
+build: deps $(BUILD)/CMakeCache.txt
+	cmake --build $(BUILD) -j $(JOBS)
+
+run: build
+	$(BUILD)/apps/lbm_drum --out out/default
+
+test: build
+	cd $(BUILD) && ctest --output-on-failure -j $(CTEST_JOBS)
+
+quick: build
+	cd $(BUILD) && ctest --output-on-failure -j $(CTEST_JOBS) -L quick
+
+sanitize: deps
+	cmake -S . -B $(SAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLBM_SANITIZE=ON
+	cmake --build $(SAN_BUILD) -j $(JOBS)
+	cd $(SAN_BUILD) && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+	  ctest --output-on-failure -j $(CTEST_JOBS) -L quick
+
+format:
+	git ls-files '*.cpp' '*.hpp' | xargs clang-format -i
+
+format-check:
+	git ls-files '*.cpp' '*.hpp' | xargs clang-format --dry-run --Werror
+
+clean:
+	rm -rf $(BUILD) $(SAN_BUILD)

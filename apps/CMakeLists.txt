@@ -1,0 +1,2 @@
+add_executable(lbm_drum lbm_drum.cpp)
+target_link_libraries(lbm_drum PRIVATE lbm::lbm CLI11::CLI11 fmt::fmt)

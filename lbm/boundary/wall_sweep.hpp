@@ -1,0 +1,66 @@
+/// \brief The wall sweep: fills, for every boundary link, the population that returns from the
+/// wall, from the post-collision populations of the previous step. Runs before stream-collide.
+///
+/// For a link from fluid cell x (direction j into the wall, returning direction i = opposite(j),
+/// second fluid node x_ff = x - c_j), with post-collision populations f* (Bouzidi, Firdaouss &
+/// Lallemand, PoF 13 (2001) 3452; Krueger et al. 2017, eq. 11.3x):
+///   q <  1/2:  f_i(x) = 2q f*_j(x) + (1 - 2q) f*_j(x_ff)              + 6 w_j rho_w (c_i.u_w)
+///   q >= 1/2:  f_i(x) = f*_j(x)/(2q) + (2q - 1)/(2q) f*_i(x)          + 6 w_j rho_w (c_i.u_w) / (2q)
+///   q <  1/2 with no fluid x_ff: half-way bounce-back f_i(x) = f*_j(x) + 6 w_j rho_w (c_i.u_w)
+/// (6 = 2/c_s^2). At q = 1/2 both branches are half-way bounce-back with the moving-wall term.
+/// The interpolation coefficients sum to one, so the formulas hold for the shifted populations.
+/// rho_w is the density of x (the moving-wall term is then exact for the local density).
+/// No coefficient depends on tau: unlike Mei-Luo-Shyy (singular at tau = 2), the scheme is safe
+/// for a tau that varies from 0.5 to 1e4 between neighbouring cells.
+///
+/// Mass: interpolated and moving-wall bounce-back do not return to a cell the mass it sent into
+/// the wall. With `conserve_mass` the difference is taken out of the cell's rest population (Bao,
+/// Yuan & Schaefer, JCP 227 (2008) 8472): the wall is impermeable cell by cell, the rest population
+/// carries no momentum and no stress, and the total mass is conserved to round-off.
+#pragma once
+
+#include <cstddef>
+
+#include "lbm/boundary/link_list.hpp"
+#include "lbm/core/types.hpp"
+#include "lbm/field/pdf_field.hpp"
+#include "lbm/lattice/d3q19.hpp"
+
+namespace lbm {
+
+/// `speed` scales the wall velocities of the links (a spin-up ramp, 0..1).
+template <Real T>
+void apply_walls(const LinkList& list, PdfField<T>& f, double speed, bool conserve_mass) {
+  using L = D3Q19;
+  const auto ncells = static_cast<std::ptrdiff_t>(list.cells.size());
+#pragma omp parallel for schedule(static) if (ncells > 256)
+  for (std::ptrdiff_t k = 0; k < ncells; ++k) {
+    const index_t x = list.cells[std::size_t(k)];
+    T drho = 0;
+    for (int i = 0; i < L::Q; ++i) drho += f(x, i);
+    const T rho_w = T(1) + drho;
+    T sent = 0, returned = 0;
+    for (index_t l = list.offsets[std::size_t(k)]; l < list.offsets[std::size_t(k) + 1]; ++l) {
+      const WallLink& link = list.links[std::size_t(l)];
+      const int j = link.dir, i = L::opposite(j);
+      const T q = T(link.q);
+      const T moving = T(6.0 * L::w[j] * link.cu_wall * speed) * rho_w;
+      const T out_j = f(x, j);
+      T in_i;
+      if (q >= T(0.5)) {
+        const T inv2q = T(0.5) / q;
+        in_i = inv2q * out_j + (T(1) - inv2q) * f(x, i) + inv2q * moving;
+      } else if (link.second_fluid >= 0) {
+        in_i = T(2) * q * out_j + (T(1) - T(2) * q) * f(link.second_fluid, j) + moving;
+      } else {
+        in_i = out_j + moving;
+      }
+      f(link.wall_cell, i) = in_i;
+      sent += out_j;
+      returned += in_i;
+    }
+    if (conserve_mass) f(x, 0) -= returned - sent;
+  }
+}
+
+}  // namespace lbm

@@ -1,0 +1,36 @@
+/// \brief Collision operators: TRT with a fixed magic parameter (default 3/16) and BGK.
+///
+/// TRT (Ginzburg, Verhaeghe & d'Humieres, Commun. Comput. Phys. 3 (2008) 427) relaxes the even
+/// part of f with omega+ = 1/tau+ (which sets the viscosity, nu = c_s^2 (tau+ - 1/2)) and the odd
+/// part with omega- chosen so that Lambda = (tau+ - 1/2)(tau- - 1/2) stays fixed. Steady
+/// solutions, the bounce-back wall position included, then do not depend on the viscosity: this
+/// is what a cell-local tau spanning 0.5..1e4 needs. Lambda = 3/16 makes half-way bounce-back
+/// exact for Poiseuille flow. BGK (omega- = omega+) is kept for comparison only: its wall
+/// position moves with tau.
+#pragma once
+
+namespace lbm {
+
+enum class CollisionKind { kTRT, kBGK };
+
+inline const char* to_string(CollisionKind k) { return k == CollisionKind::kTRT ? "trt" : "bgk"; }
+
+struct TRT {
+  static constexpr const char* name = "trt";
+  double magic = 3.0 / 16.0;  ///< Lambda = (tau+ - 1/2)(tau- - 1/2)
+  template <class T>
+  T omega_minus(T tau_plus) const {
+    const T tau_minus = T(0.5) + T(magic) / (tau_plus - T(0.5));
+    return T(1) / tau_minus;
+  }
+};
+
+struct BGK {
+  static constexpr const char* name = "bgk";
+  template <class T>
+  T omega_minus(T tau_plus) const {
+    return T(1) / tau_plus;
+  }
+};
+
+}  // namespace lbm

@@ -1,0 +1,32 @@
+/// \brief Guo forcing (Guo, Zheng & Shi, PRE 65, 046308, 2002) split into its even and odd parts
+/// for the TRT collision.
+///
+///   F_i  = w_i [ 3 (c_i - u).F + 9 (c_i.u)(c_i.F) ]
+///   F_i+ = w_i [ -3 u.F + 9 (c_i.u)(c_i.F) ]      (even in c_i)
+///   F_i- = w_i   3 c_i.F                           (odd in c_i)
+/// In the collision the even part is weighted by (1 - omega+/2) and the odd part by
+/// (1 - omega-/2), the TRT form of Guo's (1 - omega/2) factor. The macroscopic velocity is then
+/// u = (sum c_i f_i + F/2) / rho (the half-force shift).
+#pragma once
+
+#include "lbm/lattice/d3q19.hpp"
+
+namespace lbm {
+
+template <class T>
+struct GuoTerms {
+  T even, odd;
+};
+
+template <class T>
+inline GuoTerms<T> guo_terms(int i, T ux, T uy, T uz, T fx, T fy, T fz) {
+  using L = D3Q19;
+  const T cx = T(L::c[i][0]), cy = T(L::c[i][1]), cz = T(L::c[i][2]);
+  const T cu = cx * ux + cy * uy + cz * uz;
+  const T cf = cx * fx + cy * fy + cz * fz;
+  const T uf = ux * fx + uy * fy + uz * fz;
+  const T w = T(L::w[i]);
+  return {w * (T(-3) * uf + T(9) * cu * cf), w * T(3) * cf};
+}
+
+}  // namespace lbm

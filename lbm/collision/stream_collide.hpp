@@ -1,0 +1,147 @@
+/// \brief The reference fused pull-stream + collide kernel: D3Q19, TRT or BGK, Guo forcing, and a
+/// relaxation time per cell from the rheology. Readable on purpose: it is the oracle that every
+/// optimised kernel is tested against.
+///
+/// One cell, in order:
+///  1. pull g_i(x) = g*_i(x - c_i) (wall slots were filled by the wall sweep);
+///  2. moments: drho = sum g, rho = 1 + drho, u = (sum c g + F/2)/rho with F = rho a;
+///  3. Pi* = sum c c g - drho c_s^2 I - rho u u + (F u + u F)/2, its deviatoric norm Q,
+///     P = max(c_s^2 drho, P_min);
+///  4. tau+ from the rheology, clipped to [tau_min, tau_max] (clips counted);
+///  5. TRT: g*_i = g_i - w+ (g_i^+ - g_i^eq+) - w- (g_i^- - g_i^eq-) + (1 - w+/2) F_i^+ + (1 - w-/2) F_i^-.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <vector>
+
+#include "lbm/collision/equilibrium.hpp"
+#include "lbm/collision/forcing.hpp"
+#include "lbm/core/types.hpp"
+#include "lbm/field/flag_field.hpp"
+#include "lbm/field/pdf_field.hpp"
+#include "lbm/lattice/d3q19.hpp"
+#include "lbm/rheology/bounds.hpp"
+#include "lbm/rheology/relaxation.hpp"
+
+namespace lbm {
+
+/// Optional per-cell outputs of a step (written only where the pointer is set).
+template <Real T>
+struct StepOutputs {
+  T* tau = nullptr;         ///< tau+ used (also the input of the lagged solve)
+  T* shear_rate = nullptr;  ///< gammadot = Q / (2 rho c_s^2 tau), lattice units
+  T* pressure = nullptr;    ///< P = c_s^2 (rho - 1) before the floor
+  T* stress = nullptr;  ///< deviatoric viscous stress sigma' = -(1 - 1/(2 tau)) Pi*_dev, 6 per cell: xx yy zz xy xz yz
+};
+
+struct KernelParams {
+  double ax = 0, ay = 0, az = 0;  ///< body acceleration (lattice units); force density F = rho a
+  RelaxationBounds bounds{};
+};
+
+/// `tau_prev` is read by the lagged solves (may equal outputs.tau: each cell reads its own value
+/// before writing it).
+template <Real T, class Collision, class Rheology>
+ClipCounts stream_collide_reference(const PdfField<T>& src, PdfField<T>& dst, const FlagField& flags,
+                                    const Collision& collision, const Rheology& rheology, const KernelParams& p,
+                                    const T* tau_prev, const StepOutputs<T>& out) {
+  using L = D3Q19;
+  const Grid& g = src.grid();
+  const T ax = T(p.ax), ay = T(p.ay), az = T(p.az);
+  const T tau_min = T(p.bounds.tau_min), tau_max = T(p.bounds.tau_max), p_min = T(p.bounds.p_min);
+  const T cs2 = T(L::cs2);
+  std::int64_t at_min = 0, at_max = 0, unyielded = 0, updated = 0;
+
+#pragma omp parallel for collapse(2) schedule(static) reduction(+ : at_min, at_max, unyielded, updated) if (g.size() > 4096)
+  for (int z = 0; z < g.nz; ++z)
+    for (int y = 0; y < g.ny; ++y) {
+      // Rows of the source cells, wrapped periodically: src_row[cy + 1][cz + 1].
+      index_t src_row[3][3];
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz)
+          src_row[dy + 1][dz + 1] =
+              index_t(g.nx) * (Grid::wrap(y - dy, g.ny) + index_t(g.ny) * Grid::wrap(z - dz, g.nz));
+      for (int x = 0; x < g.nx; ++x) {
+        const index_t n = g.index(x, y, z);
+        if (!flags.is_fluid(n)) continue;
+        const int xs[3] = {Grid::wrap(x + 1, g.nx), x, Grid::wrap(x - 1, g.nx)};  // x - cx for cx = -1, 0, 1
+
+        T f[L::Q];
+        for (int i = 0; i < L::Q; ++i) {
+          const auto& c = L::c[i];
+          f[i] = src(xs[c[0] + 1] + src_row[c[1] + 1][c[2] + 1], i);
+        }
+
+        T drho = 0, jx = 0, jy = 0, jz = 0;
+        T pxx = 0, pyy = 0, pzz = 0, pxy = 0, pxz = 0, pyz = 0;
+        for (int i = 0; i < L::Q; ++i) {
+          const T cx = T(L::c[i][0]), cy = T(L::c[i][1]), cz = T(L::c[i][2]);
+          drho += f[i];
+          jx += cx * f[i], jy += cy * f[i], jz += cz * f[i];
+          pxx += cx * cx * f[i], pyy += cy * cy * f[i], pzz += cz * cz * f[i];
+          pxy += cx * cy * f[i], pxz += cx * cz * f[i], pyz += cy * cz * f[i];
+        }
+        const T rho = T(1) + drho;
+        const T fx = rho * ax, fy = rho * ay, fz = rho * az;
+        const T ux = (jx + T(0.5) * fx) / rho, uy = (jy + T(0.5) * fy) / rho, uz = (jz + T(0.5) * fz) / rho;
+        const T usq = ux * ux + uy * uy + uz * uz;
+
+        // Force-corrected non-equilibrium second moment (the shift's w_i c c sums to c_s^2 I).
+        pxx += -drho * cs2 - rho * ux * ux + fx * ux;
+        pyy += -drho * cs2 - rho * uy * uy + fy * uy;
+        pzz += -drho * cs2 - rho * uz * uz + fz * uz;
+        pxy += -rho * ux * uy + T(0.5) * (fx * uy + ux * fy);
+        pxz += -rho * ux * uz + T(0.5) * (fx * uz + ux * fz);
+        pyz += -rho * uy * uz + T(0.5) * (fy * uz + uy * fz);
+        const T tr = (pxx + pyy + pzz) / T(3);
+        const T dxx = pxx - tr, dyy = pyy - tr, dzz = pzz - tr;
+        const T Q = std::sqrt(T(2) * (dxx * dxx + dyy * dyy + dzz * dzz + T(2) * (pxy * pxy + pxz * pxz + pyz * pyz)));
+        const T P_raw = cs2 * drho;
+        const CellStress<T> cell{Q, rho, std::max(P_raw, p_min)};
+
+        T tau = rheology.tau(n, cell, tau_prev ? tau_prev[n] : T(0));
+        ++updated;
+        if (!(tau <= tau_max)) {  // also catches +inf (unyielded)
+          if (std::isinf(tau)) ++unyielded;
+          tau = tau_max, ++at_max;
+        } else if (tau < tau_min) {
+          tau = tau_min, ++at_min;
+        }
+        const T wp = T(1) / tau;
+        const T wm = collision.omega_minus(tau);
+        const T kp = T(1) - T(0.5) * wp, km = T(1) - T(0.5) * wm;
+
+        {  // rest population: even only
+          const T geq = equilibrium_shifted<T>(0, drho, rho, ux, uy, uz, usq);
+          const GuoTerms<T> F = guo_terms<T>(0, ux, uy, uz, fx, fy, fz);
+          dst(n, 0) = f[0] - wp * (f[0] - geq) + kp * F.even;
+        }
+        for (int i = 1; i < L::Q; i += 2) {
+          const int ib = i + 1;
+          const T geq_i = equilibrium_shifted<T>(i, drho, rho, ux, uy, uz, usq);
+          const T geq_b = equilibrium_shifted<T>(ib, drho, rho, ux, uy, uz, usq);
+          const T fp = T(0.5) * (f[i] + f[ib]), fm = T(0.5) * (f[i] - f[ib]);
+          const T ep = T(0.5) * (geq_i + geq_b), em = T(0.5) * (geq_i - geq_b);
+          const GuoTerms<T> F = guo_terms<T>(i, ux, uy, uz, fx, fy, fz);  // F(ib) = (even, -odd)
+          const T dp = -wp * (fp - ep) + kp * F.even;
+          const T dm = -wm * (fm - em) + km * F.odd;
+          dst(n, i) = f[i] + dp + dm;
+          dst(n, ib) = f[ib] + dp - dm;
+        }
+
+        if (out.tau) out.tau[n] = tau;
+        if (out.shear_rate) out.shear_rate[n] = shear_rate_from_stress(Q, rho, tau);
+        if (out.pressure) out.pressure[n] = P_raw;
+        if (out.stress) {
+          const T s = -(T(1) - T(0.5) * wp);
+          T* o = out.stress + 6 * n;
+          o[0] = s * dxx, o[1] = s * dyy, o[2] = s * dzz, o[3] = s * pxy, o[4] = s * pxz, o[5] = s * pyz;
+        }
+      }
+    }
+  return {at_min, at_max, unyielded, updated};
+}
+
+}  // namespace lbm

@@ -1,0 +1,30 @@
+/// \brief Basic scalar and index types shared by every module.
+#pragma once
+
+#include <concepts>
+#include <cstddef>
+#include <cstdint>
+
+#include <Eigen/Core>
+
+namespace lbm {
+
+/// Linear cell index into a field (64-bit: boxes beyond 2^31 cells are legal).
+using index_t = std::int64_t;
+
+/// Storage/compute precision of the populations: float or double, chosen at compile time.
+template <class T>
+concept Real = std::same_as<T, float> || std::same_as<T, double>;
+
+/// Geometry is always set up in double precision, whatever the lattice precision.
+using Vec3 = Eigen::Vector3d;
+
+template <Real T>
+constexpr const char* precision_name() {
+  if constexpr (std::same_as<T, float>)
+    return "float";
+  else
+    return "double";
+}
+
+}  // namespace lbm

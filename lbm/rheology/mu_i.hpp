@@ -1,0 +1,56 @@
+/// \brief mu(I) rheology of dense granular flow (Jop, Forterre & Pouliquen, Nature 441 (2006) 727).
+///
+///   |sigma'| = mu(I) P,   mu(I) = mu_s + (mu_m - mu_s) / (1 + I0 / I),   I = d gammadot / sqrt(P / rho_p)
+///   nu = min(mu(I) P / (rho gammadot), nu_max)                     (the cap lives in the bounds)
+/// rho is the local lattice density, which equals the bulk density phi rho_p up to the
+/// compressibility budget; using it makes the applied stress exactly mu(I) P. In lattice units
+/// rho_p = 1 / phi (the lattice reference density rho_0 = 1 is the bulk density phi rho_p).
+///
+/// Exact solve (methods.md 1.2): with x = 1/(2 tau) and k = 3 d Q / (rho sqrt(P/rho_p)), so that
+/// I = k x, the balance (1 - x) Q/2 = P [mu_s + (mu_m - mu_s) k x / (I0 + k x)] is the quadratic
+///   A x^2 + B x - C = 0,  A = Q k / 2,  B = P mu_m k - (Q/2)(k - I0),  C = I0 (Q/2 - P mu_s).
+/// For Q/2 <= mu_s P the cell is unyielded (tau -> tau_max). Otherwise C > 0, A > 0 and the
+/// positive root is unique; it is taken in the cancellation-free form 2C / (B + sqrt(B^2 + 4AC))
+/// when B > 0 (the textbook form loses an order of magnitude in double).
+#pragma once
+
+#include <cmath>
+
+#include "lbm/core/types.hpp"
+#include "lbm/rheology/relaxation.hpp"
+
+namespace lbm {
+
+struct MuI {
+  static constexpr const char* name = "mu_i";
+  double mu_s = 0.39, mu_m = 0.55, I0 = 0.279;
+  double d = 1.0;      ///< grain diameter in lattice cells
+  double rho_p = 1.0;  ///< grain density in lattice units (1 / phi)
+  TauSolve solve = TauSolve::kExact;
+
+  double mu_of_I(double I) const { return I > 0 ? mu_s + (mu_m - mu_s) / (1.0 + I0 / I) : mu_s; }
+
+  template <class T>
+  T tau(index_t, const CellStress<T>& s, T tau_prev) const {
+    const T half_q = T(0.5) * s.Q;
+    const T ms = T(mu_s), mm = T(mu_m), i0 = T(I0);
+    const T sqrt_p = std::sqrt(s.P / T(rho_p));
+    if (solve == TauSolve::kExact) {
+      if (half_q <= s.P * ms) return infinite_tau<T>();
+      const T k = T(3) * T(d) * s.Q / (s.rho * sqrt_p);
+      const T A = half_q * k;
+      const T B = s.P * mm * k - half_q * (k - i0);
+      const T C = i0 * (half_q - s.P * ms);
+      const T disc = std::sqrt(B * B + T(4) * A * C);
+      const T x = B > T(0) ? T(2) * C / (B + disc) : (disc - B) / (T(2) * A);
+      return T(0.5) / x;
+    }
+    const T gd = shear_rate_from_stress(s.Q, s.rho, tau_prev);
+    if (!(gd > T(0))) return infinite_tau<T>();
+    const T I = T(d) * gd / sqrt_p;
+    const T mu = ms + (mm - ms) / (T(1) + i0 / I);
+    return T(0.5) + T(3) * mu * s.P / (s.rho * gd);
+  }
+};
+
+}  // namespace lbm

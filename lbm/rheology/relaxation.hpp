@@ -1,0 +1,49 @@
+/// \brief The link between a cell's stress and its relaxation time, shared by all rheologies.
+///
+/// Lattice units (dx = dt = 1, c_s^2 = 1/3). Let Pi* be the force-corrected non-equilibrium
+/// second moment of the pre-collision populations (Krueger et al. 2017, eq. 8.16):
+///   Pi*_ab = sum_i c_ia c_ib (f_i - f_i^eq) + (F_a u_b + u_a F_b)/2,
+/// and Q = sqrt(2 Pi*_dev : Pi*_dev) the norm of its deviatoric part. With x = 1/(2 tau):
+///   strain rate      S = -Pi* / (2 rho c_s^2 tau)      ->  gammadot = sqrt(2 S:S) = 3 Q x / rho
+///   viscous stress   sigma' = -(1 - x) Pi*             ->  |sigma'| = sqrt(sigma':sigma'/2) = (1 - x) Q / 2
+/// A rheology sigma = rho nu(gammadot, P) gammadot therefore fixes x implicitly through
+/// (1 - x) Q / 2 = rho nu(3 Q x / rho, P) (3 Q x / rho); each model solves that equation in closed
+/// form ("exact") or evaluates nu with the previous step's tau ("lagged"). Only the deviatoric part
+/// enters Q: the trace of Pi* carries the acoustic compression, not shear.
+#pragma once
+
+#include <cmath>
+#include <limits>
+
+namespace lbm {
+
+/// How the implicit dependence of the strain rate on tau is resolved.
+enum class TauSolve {
+  kExact,   ///< solve the stress balance in closed form per cell (default)
+  kLagged,  ///< strain rate from the previous step's tau, then tau from the viscosity
+};
+
+inline const char* to_string(TauSolve s) { return s == TauSolve::kExact ? "exact" : "lagged"; }
+
+template <class T>
+struct CellStress {
+  T Q;    ///< sqrt(2 Pi*_dev:Pi*_dev)
+  T rho;  ///< local lattice density
+  T P;    ///< granular pressure c_s^2 (rho - rho_0), already floored at P_min
+};
+
+inline double tau_from_nu(double nu_lu) { return 0.5 + 3.0 * nu_lu; }
+inline double nu_from_tau(double tau) { return (tau - 0.5) / 3.0; }
+
+/// gammadot = Q / (2 rho c_s^2 tau).
+template <class T>
+inline T shear_rate_from_stress(T Q, T rho, T tau) {
+  return T(1.5) * Q / (rho * tau);
+}
+
+template <class T>
+inline T infinite_tau() {
+  return std::numeric_limits<T>::infinity();
+}
+
+}  // namespace lbm

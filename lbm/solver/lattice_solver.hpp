@@ -1,0 +1,164 @@
+/// \brief A single-phase lattice: owns the populations, flags, wall links and per-cell fields, and
+/// runs one time step through the modules in a fixed order:
+///   1. boundary/wall_sweep   returning populations of every wall link (from step n's post-collision state)
+///   2. collision/stream_collide  pull, moments, tau from the rheology, TRT/BGK + Guo  (A -> B)
+///   3. swap A and B
+/// The collision operator and the rheology are template parameters, chosen once: the cell loop
+/// is fully inlined, with no per-cell dispatch.
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+#include <functional>
+#include <vector>
+
+#include "lbm/boundary/link_list.hpp"
+#include "lbm/boundary/wall_sweep.hpp"
+#include "lbm/collision/collision_models.hpp"
+#include "lbm/collision/equilibrium.hpp"
+#include "lbm/collision/stream_collide.hpp"
+#include "lbm/core/aligned_buffer.hpp"
+#include "lbm/core/types.hpp"
+#include "lbm/field/flag_field.hpp"
+#include "lbm/field/pdf_field.hpp"
+#include "lbm/geometry/sdf.hpp"
+
+namespace lbm {
+
+struct Macro {
+  double rho, ux, uy, uz;
+};
+
+struct SolverSetup {
+  Grid grid;
+  Walls walls;  ///< empty: fully periodic box
+  WallScheme wall_scheme = WallScheme::kBouzidi;
+  bool conserve_mass = true;  ///< rest-population correction at wall cells
+  KernelParams kernel{};
+  bool store_tau = false;  ///< keep tau per cell (needed by lagged solves and output)
+};
+
+template <Real T, class Collision, class Rheology>
+class LatticeSolver {
+ public:
+  using Q = D3Q19;
+
+  LatticeSolver(const SolverSetup& setup, Collision collision, Rheology rheology)
+      : setup_(setup), collision_(collision), rheology_(rheology), flags_(setup.grid), a_(setup.grid), b_(setup.grid) {
+    flag_walls(setup.walls, flags_);
+    links_ = build_links(setup.walls, flags_, setup.wall_scheme);
+    if (setup.store_tau) tau_ = AlignedBuffer<T>(std::size_t(setup.grid.size()), T(tau_init_guess()));
+    initialise([](int, int, int) { return Macro{1.0, 0.0, 0.0, 0.0}; });
+  }
+
+  const Grid& grid() const { return setup_.grid; }
+  const FlagField& flags() const { return flags_; }
+  const LinkList& links() const { return links_; }
+  const PdfField<T>& populations() const { return a_; }
+  PdfField<T>& populations() { return a_; }
+  Rheology& rheology() { return rheology_; }
+  KernelParams& kernel_params() { return setup_.kernel; }
+  const ClipCounts& clips() const { return clips_; }
+  long step_count() const { return steps_; }
+  const T* tau_field() const { return tau_.size() ? tau_.data() : nullptr; }
+
+  /// Scale factor of all wall velocities (spin-up ramp).
+  void set_wall_speed(double s) { wall_speed_ = s; }
+
+  /// Sets every fluid cell to the equilibrium of the given density and velocity. The stored
+  /// velocity is the one a step would report (the half-force shift is included).
+  void initialise(const std::function<Macro(int, int, int)>& state) {
+    const Grid& g = setup_.grid;
+    for (int z = 0; z < g.nz; ++z)
+      for (int y = 0; y < g.ny; ++y)
+        for (int x = 0; x < g.nx; ++x) {
+          const index_t n = g.index(x, y, z);
+          const Macro m = flags_.is_fluid(n) ? state(x, y, z) : Macro{1.0, 0.0, 0.0, 0.0};
+          set_equilibrium(n, m);
+        }
+  }
+
+  void set_equilibrium(index_t n, const Macro& m) {
+    const auto& kp = setup_.kernel;
+    // Post-collision momentum is rho u + F/2 (see velocity()).
+    const double ux = m.ux + 0.5 * kp.ax, uy = m.uy + 0.5 * kp.ay, uz = m.uz + 0.5 * kp.az;
+    const double usq = ux * ux + uy * uy + uz * uz;
+    for (int i = 0; i < Q::Q; ++i) a_(n, i) = T(equilibrium_shifted<double>(i, m.rho - 1.0, m.rho, ux, uy, uz, usq));
+  }
+
+  void step() {
+    apply_walls(links_, a_, wall_speed_, setup_.conserve_mass);
+    T* tau = tau_.size() ? tau_.data() : nullptr;
+    StepOutputs<T> out = outputs_;
+    if (tau) out.tau = tau;
+    clips_ = stream_collide_reference<T>(a_, b_, flags_, collision_, rheology_, setup_.kernel, tau, out);
+    a_.swap(b_);
+    ++steps_;
+  }
+
+  void run(long n) {
+    for (long k = 0; k < n; ++k) step();
+  }
+
+  /// Request per-cell outputs for the following steps (the buffers belong to the caller).
+  void set_outputs(const StepOutputs<T>& o) { outputs_ = o; }
+
+  /// Density and velocity of a fluid cell from the stored post-collision populations:
+  /// rho = 1 + sum g, u = (sum c g - F/2)/rho, which is the velocity the last collision used.
+  Macro macro(index_t n) const {
+    double drho = 0, jx = 0, jy = 0, jz = 0;
+    for (int i = 0; i < Q::Q; ++i) {
+      const double v = a_(n, i);
+      drho += v, jx += Q::c[i][0] * v, jy += Q::c[i][1] * v, jz += Q::c[i][2] * v;
+    }
+    const double rho = 1.0 + drho;
+    const auto& kp = setup_.kernel;
+    return {rho, jx / rho - 0.5 * kp.ax, jy / rho - 0.5 * kp.ay, jz / rho - 0.5 * kp.az};
+  }
+  Macro macro(int x, int y, int z) const { return macro(setup_.grid.index(x, y, z)); }
+
+  /// Total mass of the fluid cells, summed as deviations from rho_0 for precision.
+  double total_mass() const {
+    const Grid& g = setup_.grid;
+    double sum = 0;
+    index_t count = 0;
+#pragma omp parallel for reduction(+ : sum, count) schedule(static)
+    for (index_t n = 0; n < g.size(); ++n) {
+      if (!flags_.is_fluid(n)) continue;
+      double d = 0;
+      for (int i = 0; i < Q::Q; ++i) d += a_(n, i);
+      sum += d;
+      ++count;
+    }
+    return double(count) + sum;
+  }
+
+  /// True if every stored population of every fluid cell is finite.
+  bool all_finite() const {
+    const Grid& g = setup_.grid;
+    bool ok = true;
+#pragma omp parallel for reduction(&& : ok) schedule(static)
+    for (index_t n = 0; n < g.size(); ++n) {
+      if (!flags_.is_fluid(n)) continue;
+      for (int i = 0; i < Q::Q; ++i) ok = ok && std::isfinite(a_(n, i));
+    }
+    return ok;
+  }
+
+ private:
+  double tau_init_guess() const { return std::min(setup_.kernel.bounds.tau_max, 1.0); }
+
+  SolverSetup setup_;
+  Collision collision_;
+  Rheology rheology_;
+  FlagField flags_;
+  PdfField<T> a_, b_;
+  LinkList links_;
+  AlignedBuffer<T> tau_;
+  StepOutputs<T> outputs_{};
+  ClipCounts clips_{};
+  double wall_speed_ = 1.0;
+  long steps_ = 0;
+};
+
+}  // namespace lbm

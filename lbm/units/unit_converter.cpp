@@ -1,0 +1,87 @@
+#include "lbm/units/unit_converter.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "lbm/core/error.hpp"
+
+namespace lbm {
+
+namespace {
+constexpr double kCs = 0.57735026918962576;  // 1/sqrt(3)
+constexpr double kTauFloor = 0.5 + 1e-4;     // below this TRT is no longer stable in practice
+constexpr double kMachRefuse = 0.3;
+}  // namespace
+
+Discretisation derive_discretisation(const DiscretisationRequest& r) {
+  if (!(r.length > 0)) throw Error(fmt::format("discretisation: length = {} m must be > 0", r.length));
+  if (r.cells < 4) throw Error(fmt::format("discretisation: cells = {} must be >= 4", r.cells));
+  if (!(r.compressibility > 0 && r.compressibility <= 0.2))
+    throw Error(fmt::format("discretisation: compressibility budget = {} must lie in (0, 0.2]; 0.02-0.05 is usual",
+                            r.compressibility));
+  if (!(r.mach_max > 0 && r.mach_max <= kMachRefuse))
+    throw Error(fmt::format("discretisation: mach_max = {} must lie in (0, {}]", r.mach_max, kMachRefuse));
+
+  Discretisation d;
+  d.froude = r.froude;
+  const double dx = r.length / r.cells;
+  d.dt_compressibility =
+      (r.gravity > 0 && r.height > 0) ? dx * std::sqrt(r.compressibility / (3.0 * r.gravity * r.height)) : INFINITY;
+  d.dt_mach = r.u_max > 0 ? r.mach_max * kCs * dx / r.u_max : INFINITY;
+  if (!std::isfinite(d.dt_compressibility) && !std::isfinite(d.dt_mach))
+    throw Error("discretisation: neither gravity nor a velocity sets the time step; give u_max > 0 or gravity > 0");
+  const double dt = std::min(d.dt_compressibility, d.dt_mach);
+  d.dt_limited_by = d.dt_compressibility <= d.dt_mach ? "compressibility budget" : "Mach limit";
+  d.units = {dx, dt, r.rho0};
+
+  const UnitConverter& u = d.units;
+  d.g_lat = u.acceleration_to_lattice(r.gravity);
+  d.u_max_lat = u.velocity_to_lattice(r.u_max);
+  d.mach = d.u_max_lat / kCs;
+  d.hydrostatic_compression = 3.0 * d.g_lat * u.length_to_lattice(r.height);
+  d.nu_min_lat = u.viscosity_to_lattice(r.nu_min);
+  d.nu_max_lat = u.viscosity_to_lattice(r.nu_max);
+  d.tau_min = 0.5 + 3.0 * d.nu_min_lat;
+  d.tau_max = 0.5 + 3.0 * d.nu_max_lat;
+
+  if (d.mach > kMachRefuse + 1e-12)
+    throw Error(
+        fmt::format("discretisation: Mach number {:.3f} exceeds {}; lower mach_max or u_max", d.mach, kMachRefuse));
+  if (r.nu_min > 0 && d.tau_min < kTauFloor) {
+    const double nu_needed = (kTauFloor - 0.5) / 3.0 * dx * dx / dt;
+    throw Error(fmt::format(
+        "discretisation: tau_min = {:.6f} (nu_min = {:.3g} m2/s at dx = {:.3g} m, dt = {:.3g} s) is below {}: the "
+        "surface layer would be unstable. Fix: raise nu_min to at least {:.3g} m2/s, or refine the grid "
+        "(nu_lat grows as 1/dx at a fixed compressibility budget)",
+        d.tau_min, r.nu_min, dx, dt, kTauFloor, nu_needed));
+  }
+  if (r.nu_max > 0 && d.tau_max > r.tau_max_limit) {
+    const double nu_allowed = (r.tau_max_limit - 0.5) / 3.0 * dx * dx / dt;
+    throw Error(fmt::format(
+        "discretisation: tau_max = {:.4g} (nu_max = {:.3g} m2/s) exceeds the limit {:.4g}: the bed's Maxwell lag "
+        "(tau - 1/2) dt = {:.3g} s would exceed what the run can resolve. Fix: lower nu_max to at most {:.3g} m2/s "
+        "or raise the tau limit knowingly",
+        d.tau_max, r.nu_max, r.tau_max_limit, (d.tau_max - 0.5) * dt, nu_allowed));
+  }
+  return d;
+}
+
+std::string Discretisation::table() const {
+  const UnitConverter& u = units;
+  std::string s;
+  s += "--- Discretisation (derived) ---------------------------------------\n";
+  s += fmt::format("dx = {:.4e} m    dt = {:.4e} s  (limited by the {})\n", u.dx, u.dt, dt_limited_by);
+  s += fmt::format("lattice gravity g_lat = {:.4e}      hydrostatic compression 3 g_lat H = {:.4f}\n", g_lat,
+                   hydrostatic_compression);
+  s += fmt::format("largest speed u_lat = {:.4e}        Mach = {:.4f}\n", u_max_lat, mach);
+  s += fmt::format("tau range [{:.6f}, {:.6g}]  (nu_lat {:.4e} .. {:.4e})\n", tau_min, tau_max, nu_min_lat, nu_max_lat);
+  if (tau_max > 0.5)
+    s += fmt::format("Maxwell relaxation time of the bed (tau_max - 1/2) dt = {:.4e} s\n", (tau_max - 0.5) * u.dt);
+  if (froude >= 0) s += fmt::format("Froude number Fr = omega^2 R / g = {:.4e}\n", froude);
+  s += "--------------------------------------------------------------------\n";
+  return s;
+}
+
+}  // namespace lbm

@@ -1,0 +1,71 @@
+/// \brief SI <-> lattice conversion and the choice of the time step.
+///
+/// Lattice units live only inside the solver: dx = dt = 1 and the reference density rho_0 = 1
+/// stands for the bulk density of the material. A conversion is fixed by (dx, dt, rho_0) in SI.
+///
+/// The time step (methods.md section 0). In a weakly compressible LBM hydrostatic pressure is
+/// carried by density: across a height H, Delta rho / rho_0 = g_lat H_lat / c_s^2. Given a
+/// compressibility budget eps over the reference height H, 3 g_lat H_lat = eps gives
+///     dt_comp = dx sqrt(eps / (3 g H)),
+/// and the Mach limit on the largest expected speed u_max gives
+///     dt_mach = Ma_max c_s dx / u_max.
+/// dt is the smaller of the two. For a drum the two constraints coincide up to the Froude number:
+/// Ma^2 = Fr eps / 2 at u_max = omega R, H = 2R.
+#pragma once
+
+#include <string>
+
+namespace lbm {
+
+struct UnitConverter {
+  double dx = 1, dt = 1, rho0 = 1;  ///< m, s, kg/m^3
+
+  double length_to_lattice(double l) const { return l / dx; }
+  double time_to_lattice(double t) const { return t / dt; }
+  double velocity_to_lattice(double u) const { return u * dt / dx; }
+  double velocity_to_si(double u) const { return u * dx / dt; }
+  double viscosity_to_lattice(double nu) const { return nu * dt / (dx * dx); }
+  double viscosity_to_si(double nu) const { return nu * dx * dx / dt; }
+  double acceleration_to_lattice(double a) const { return a * dt * dt / dx; }
+  double density_to_lattice(double r) const { return r / rho0; }
+  /// Pressure and stress: rho0 dx^2 / dt^2 per lattice unit.
+  double pressure_to_lattice(double p) const { return p * dt * dt / (rho0 * dx * dx); }
+  double pressure_to_si(double p) const { return p * rho0 * dx * dx / (dt * dt); }
+  double shear_rate_to_si(double g) const { return g / dt; }
+  double shear_rate_to_lattice(double g) const { return g * dt; }
+};
+
+/// What the discretisation is derived from (SI).
+struct DiscretisationRequest {
+  double length = 0.2;            ///< the length resolved by `cells`, m (drum diameter)
+  int cells = 64;                 ///< cells across `length`
+  double height = 0.2;            ///< the height of the hydrostatic column, m
+  double gravity = 9.81;          ///< |g|, m/s^2
+  double u_max = 0.0;             ///< largest expected speed, m/s (drum: omega R)
+  double rho0 = 1476.0;           ///< bulk density, kg/m^3
+  double compressibility = 0.03;  ///< eps: allowed hydrostatic density variation over `height`
+  double mach_max = 0.1;          ///< largest allowed u_max / c_s
+  double nu_min = 0.0;            ///< smallest kinematic viscosity the run needs, m^2/s
+  double nu_max = 0.0;            ///< largest, m^2/s (the numerical cap)
+  double tau_max_limit = 1e4;     ///< largest tau accepted (Maxwell lag / accuracy)
+  double froude = -1.0;           ///< omega^2 R / g when the scene has one (< 0: none)
+};
+
+/// The derived lattice and the figures printed at start-up.
+struct Discretisation {
+  UnitConverter units;
+  double g_lat = 0, u_max_lat = 0, mach = 0, hydrostatic_compression = 0;
+  double tau_min = 0.5, tau_max = 0.5, nu_min_lat = 0, nu_max_lat = 0;
+  double dt_compressibility = 0, dt_mach = 0;
+  const char* dt_limited_by = "";
+  double froude = -1.0;
+
+  /// The start-up table (one quantity per line, SI and lattice side by side).
+  std::string table() const;
+};
+
+/// Derives dx, dt and the lattice figures; throws lbm::Error, naming the quantity, its value, the
+/// limit and the fix, for parameters that cannot be stable or accurate.
+Discretisation derive_discretisation(const DiscretisationRequest& r);
+
+}  // namespace lbm

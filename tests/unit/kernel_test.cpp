@@ -1,0 +1,94 @@
+// Invariants of the reference stream-collide kernel on random states.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "lbm/rheology/mu_i.hpp"
+#include "lbm/rheology/newtonian.hpp"
+#include "lbm/solver/lattice_solver.hpp"
+
+namespace lbm {
+namespace {
+using L = D3Q19;
+
+template <class Rheology, class Collision>
+LatticeSolver<double, Collision, Rheology> random_box(Collision c, Rheology r, unsigned seed) {
+  SolverSetup s;
+  s.grid = {7, 6, 5};
+  s.kernel.ax = 1e-5, s.kernel.ay = -2e-5, s.kernel.az = 3e-6;
+  s.kernel.bounds = {0.51, 50.0, 1e-8};
+  LatticeSolver<double, Collision, Rheology> solver(s, c, r);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-0.02, 0.02), d(-0.01, 0.01);
+  solver.initialise([&](int, int, int) { return Macro{1.0 + d(rng), u(rng), u(rng), u(rng)}; });
+  auto& f = solver.populations();
+  for (index_t n = 0; n < s.grid.size(); ++n)
+    for (int i = 1; i < L::Q; ++i) f(n, i) += 1e-4 * d(rng);
+  return solver;
+}
+
+template <class Solver>
+std::array<double, 4> totals(const Solver& s) {
+  std::array<double, 4> t{};
+  for (index_t n = 0; n < s.grid().size(); ++n) {
+    for (int i = 0; i < L::Q; ++i) {
+      const double v = s.populations()(n, i);
+      t[0] += v, t[1] += v * L::c[i][0], t[2] += v * L::c[i][1], t[3] += v * L::c[i][2];
+    }
+  }
+  return t;
+}
+
+TEST(Kernel, ConservesMassAndAddsTheForceToMomentum) {
+  MuI m;
+  m.d = 2, m.rho_p = 1 / 0.6;
+  auto s = random_box(TRT{}, m, 1);
+  const auto before = totals(s);
+  const double mass = s.total_mass();
+  s.step();
+  const auto after = totals(s);
+  EXPECT_NEAR(after[0], before[0], 1e-14) << "mass";
+  EXPECT_NEAR(s.total_mass(), mass, 1e-13);
+  // Periodic box: momentum changes by the total force sum_x rho(x) a.
+  const double force_x = mass * 1e-5, force_y = mass * -2e-5, force_z = mass * 3e-6;
+  EXPECT_NEAR(after[1] - before[1], force_x, 1e-14);
+  EXPECT_NEAR(after[2] - before[2], force_y, 1e-14);
+  EXPECT_NEAR(after[3] - before[3], force_z, 1e-14);
+  EXPECT_GT(s.clips().updated, 0);
+}
+
+TEST(Kernel, TrtWithLambdaEqualToBgkIsBgk) {
+  // TRT reduces to BGK when Lambda = (tau - 1/2)^2.
+  const double tau = 0.9;
+  TRT trt;
+  trt.magic = (tau - 0.5) * (tau - 0.5);
+  auto a = random_box(trt, Newtonian{(tau - 0.5) / 3}, 5);
+  auto b = random_box(BGK{}, Newtonian{(tau - 0.5) / 3}, 5);
+  a.run(3), b.run(3);
+  double worst = 0;
+  for (index_t n = 0; n < a.grid().size(); ++n)
+    for (int i = 0; i < L::Q; ++i) worst = std::max(worst, std::abs(a.populations()(n, i) - b.populations()(n, i)));
+  EXPECT_LT(worst, 1e-16) << "TRT(Lambda = (tau-1/2)^2) vs BGK differ by " << worst;
+}
+
+TEST(Kernel, FloatTracksDouble) {
+  MuI m;
+  m.d = 2, m.rho_p = 1 / 0.6;
+  SolverSetup s;
+  s.grid = {8, 8, 8};
+  s.kernel.ay = -1e-5;
+  s.kernel.bounds = {0.51, 50.0, 1e-8};
+  LatticeSolver<double, TRT, MuI> d(s, TRT{}, m);
+  LatticeSolver<float, TRT, MuI> f(s, TRT{}, m);
+  auto init = [](int x, int y, int z) {
+    return Macro{1.0 + 1e-3 * std::sin(0.7 * x + 0.3 * z), 0.01 * std::sin(0.9 * y), 0.005 * std::cos(0.4 * x), 0.0};
+  };
+  d.initialise(init), f.initialise(init);
+  d.run(50), f.run(50);
+  double worst = 0;
+  for (index_t n = 0; n < s.grid.size(); ++n) worst = std::max(worst, std::abs(d.macro(n).ux - f.macro(n).ux));
+  EXPECT_LT(worst, 1e-6) << "float and double velocities differ by " << worst << " after 50 steps";
+}
+
+}  // namespace
+}  // namespace lbm
