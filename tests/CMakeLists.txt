@@ -16,3 +16,4 @@ lbm_test(test_kernel quick unit/kernel_test.cpp)
 
 lbm_test(test_poiseuille quick verification/poiseuille_test.cpp)
 lbm_test(test_shear_wave quick verification/shear_wave_test.cpp)
+lbm_test(test_bingham quick verification/bingham_test.cpp)

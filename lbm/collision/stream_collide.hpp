@@ -5,7 +5,7 @@
 /// One cell, in order:
 ///  1. pull g_i(x) = g*_i(x - c_i) (wall slots were filled by the wall sweep);
 ///  2. moments: drho = sum g, rho = 1 + drho, u = (sum c g + F/2)/rho with F = rho a;
-///  3. Pi* = sum c c g - drho c_s^2 I - rho u u + (F u + u F)/2, its deviatoric norm Q,
+///  3. Pi* = sum c c g - drho c_s^2 I - rho u u - c (F u + u F) (see ForceStress), its deviatoric norm Q,
 ///     P = max(c_s^2 drho, P_min);
 ///  4. tau+ from the rheology, clipped to [tau_min, tau_max] (clips counted);
 ///  5. TRT: g*_i = g_i - w+ (g_i^+ - g_i^eq+) - w- (g_i^- - g_i^eq-) + (1 - w+/2) F_i^+ + (1 - w-/2) F_i^-.
@@ -36,22 +36,39 @@ struct StepOutputs {
   T* stress = nullptr;  ///< deviatoric viscous stress sigma' = -(1 - 1/(2 tau)) Pi*_dev, 6 per cell: xx yy zz xy xz yz
 };
 
+/// Which force correction turns Pi^neq into the viscous stress that the rheology sees.
+///
+/// Guo's source adds (1 - omega/2)(F u + u F) to the second moment every collision. Where the
+/// force accelerates the fluid this tracks d(rho u u)/dt and Pi^neq + (F u + u F)/2 is the viscous
+/// part (Krueger et al. 2017, eq. 8.16: "accelerating"). Where the force is balanced (by a pressure
+/// gradient or by the stress: a hydrostatic bed, Poiseuille flow, any steady state) nothing
+/// removes it but relaxation, and Pi^neq keeps a (F u + u F), a -> tau - 1/2: a false normal stress
+/// that grows with tau and yields a plug at tau ~ 1e3 (docs/numerics.md). "steady" tracks the
+/// stored amount per cell, a_{n+1} = (1 - omega_n) a_n + (1 - omega_n / 2) with a_0 = 0, and
+/// subtracts a_n (F u + u F): exact where F u + u F changes slowly against the cell's relaxation.
+enum class ForceStress { kAccelerating, kSteady };
+
+inline const char* to_string(ForceStress f) { return f == ForceStress::kSteady ? "steady" : "accelerating"; }
+
 struct KernelParams {
   double ax = 0, ay = 0, az = 0;  ///< body acceleration (lattice units); force density F = rho a
   RelaxationBounds bounds{};
+  ForceStress force_stress = ForceStress::kSteady;  ///< needs a per-cell source memory (see the kernel)
 };
 
 /// `tau_prev` is read by the lagged solves (may equal outputs.tau: each cell reads its own value
-/// before writing it).
+/// before writing it). `source_memory` (a_n of ForceStress::kSteady, read and updated in place)
+/// may be null, and then the accelerating correction is used.
 template <Real T, class Collision, class Rheology>
 ClipCounts stream_collide_reference(const PdfField<T>& src, PdfField<T>& dst, const FlagField& flags,
                                     const Collision& collision, const Rheology& rheology, const KernelParams& p,
-                                    const T* tau_prev, const StepOutputs<T>& out) {
+                                    const T* tau_prev, T* source_memory, const StepOutputs<T>& out) {
   using L = D3Q19;
   const Grid& g = src.grid();
   const T ax = T(p.ax), ay = T(p.ay), az = T(p.az);
   const T tau_min = T(p.bounds.tau_min), tau_max = T(p.bounds.tau_max), p_min = T(p.bounds.p_min);
   const T cs2 = T(L::cs2);
+  const bool memory = p.force_stress == ForceStress::kSteady && source_memory;
   std::int64_t at_min = 0, at_max = 0, unyielded = 0, updated = 0;
 
 #pragma omp parallel for collapse(2) schedule(static) reduction(+ : at_min, at_max, unyielded, updated) if (g.size() > 4096)
@@ -88,13 +105,15 @@ ClipCounts stream_collide_reference(const PdfField<T>& src, PdfField<T>& dst, co
         const T ux = (jx + T(0.5) * fx) / rho, uy = (jy + T(0.5) * fy) / rho, uz = (jz + T(0.5) * fz) / rho;
         const T usq = ux * ux + uy * uy + uz * uz;
 
-        // Force-corrected non-equilibrium second moment (the shift's w_i c c sums to c_s^2 I).
-        pxx += -drho * cs2 - rho * ux * ux + fx * ux;
-        pyy += -drho * cs2 - rho * uy * uy + fy * uy;
-        pzz += -drho * cs2 - rho * uz * uz + fz * uz;
-        pxy += -rho * ux * uy + T(0.5) * (fx * uy + ux * fy);
-        pxz += -rho * ux * uz + T(0.5) * (fx * uz + ux * fz);
-        pyz += -rho * uy * uz + T(0.5) * (fy * uz + uy * fz);
+        // Force-corrected non-equilibrium second moment (the shift's w_i c c sums to c_s^2 I):
+        // Pi^neq - c (F u + u F) with c = -1/2 (accelerating) or the stored amount a_n (steady).
+        const T c = memory ? source_memory[n] : T(-0.5);
+        pxx += -drho * cs2 - rho * ux * ux - T(2) * c * fx * ux;
+        pyy += -drho * cs2 - rho * uy * uy - T(2) * c * fy * uy;
+        pzz += -drho * cs2 - rho * uz * uz - T(2) * c * fz * uz;
+        pxy += -rho * ux * uy - c * (fx * uy + ux * fy);
+        pxz += -rho * ux * uz - c * (fx * uz + ux * fz);
+        pyz += -rho * uy * uz - c * (fy * uz + uy * fz);
         const T tr = (pxx + pyy + pzz) / T(3);
         const T dxx = pxx - tr, dyy = pyy - tr, dzz = pzz - tr;
         const T Q = std::sqrt(T(2) * (dxx * dxx + dyy * dyy + dzz * dzz + T(2) * (pxy * pxy + pxz * pxz + pyz * pyz)));
@@ -131,6 +150,7 @@ ClipCounts stream_collide_reference(const PdfField<T>& src, PdfField<T>& dst, co
           dst(n, ib) = f[ib] + dp - dm;
         }
 
+        if (memory) source_memory[n] = (T(1) - wp) * source_memory[n] + kp;
         if (out.tau) out.tau[n] = tau;
         if (out.shear_rate) out.shear_rate[n] = shear_rate_from_stress(Q, rho, tau);
         if (out.pressure) out.pressure[n] = P_raw;

@@ -48,6 +48,8 @@ class LatticeSolver {
     flag_walls(setup.walls, flags_);
     links_ = build_links(setup.walls, flags_, setup.wall_scheme);
     if (setup.store_tau) tau_ = AlignedBuffer<T>(std::size_t(setup.grid.size()), T(tau_init_guess()));
+    if (setup.kernel.force_stress == ForceStress::kSteady)
+      source_memory_ = AlignedBuffer<T>(std::size_t(setup.grid.size()), T(0));
     initialise([](int, int, int) { return Macro{1.0, 0.0, 0.0, 0.0}; });
   }
 
@@ -91,7 +93,8 @@ class LatticeSolver {
     T* tau = tau_.size() ? tau_.data() : nullptr;
     StepOutputs<T> out = outputs_;
     if (tau) out.tau = tau;
-    clips_ = stream_collide_reference<T>(a_, b_, flags_, collision_, rheology_, setup_.kernel, tau, out);
+    T* memory = source_memory_.size() ? source_memory_.data() : nullptr;
+    clips_ = stream_collide_reference<T>(a_, b_, flags_, collision_, rheology_, setup_.kernel, tau, memory, out);
     a_.swap(b_);
     ++steps_;
   }
@@ -155,6 +158,7 @@ class LatticeSolver {
   PdfField<T> a_, b_;
   LinkList links_;
   AlignedBuffer<T> tau_;
+  AlignedBuffer<T> source_memory_;  ///< a_n of ForceStress::kSteady
   StepOutputs<T> outputs_{};
   ClipCounts clips_{};
   double wall_speed_ = 1.0;
