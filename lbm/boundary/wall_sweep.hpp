@@ -28,6 +28,30 @@
 
 namespace lbm {
 
+/// The population that returns to fluid cell x along one link (the formulas above).
+template <Real T>
+inline T returned_population(const PdfField<T>& f, index_t x, const WallLink& link, T rho_w, double speed) {
+  using L = D3Q19;
+  const int j = link.dir, i = L::opposite(j);
+  const T q = T(link.q);
+  const T moving = T(6.0 * L::w[j] * link.cu_wall * speed) * rho_w;
+  const T out_j = f(x, j);
+  if (q >= T(0.5)) {
+    const T inv2q = T(0.5) / q;
+    return inv2q * out_j + (T(1) - inv2q) * f(x, i) + inv2q * moving;
+  }
+  if (link.second_fluid >= 0) return T(2) * q * out_j + (T(1) - T(2) * q) * f(link.second_fluid, j) + moving;
+  return out_j + moving;
+}
+
+/// Density of cell x from its (shifted) populations.
+template <Real T>
+inline T cell_density(const PdfField<T>& f, index_t x) {
+  T drho = 0;
+  for (int i = 0; i < D3Q19::Q; ++i) drho += f(x, i);
+  return T(1) + drho;
+}
+
 /// `speed` scales the wall velocities of the links (a spin-up ramp, 0..1).
 template <Real T>
 void apply_walls(const LinkList& list, PdfField<T>& f, double speed, bool conserve_mass) {
@@ -36,27 +60,13 @@ void apply_walls(const LinkList& list, PdfField<T>& f, double speed, bool conser
 #pragma omp parallel for schedule(static) if (ncells > 256)
   for (std::ptrdiff_t k = 0; k < ncells; ++k) {
     const index_t x = list.cells[std::size_t(k)];
-    T drho = 0;
-    for (int i = 0; i < L::Q; ++i) drho += f(x, i);
-    const T rho_w = T(1) + drho;
+    const T rho_w = cell_density(f, x);
     T sent = 0, returned = 0;
     for (index_t l = list.offsets[std::size_t(k)]; l < list.offsets[std::size_t(k) + 1]; ++l) {
       const WallLink& link = list.links[std::size_t(l)];
-      const int j = link.dir, i = L::opposite(j);
-      const T q = T(link.q);
-      const T moving = T(6.0 * L::w[j] * link.cu_wall * speed) * rho_w;
-      const T out_j = f(x, j);
-      T in_i;
-      if (q >= T(0.5)) {
-        const T inv2q = T(0.5) / q;
-        in_i = inv2q * out_j + (T(1) - inv2q) * f(x, i) + inv2q * moving;
-      } else if (link.second_fluid >= 0) {
-        in_i = T(2) * q * out_j + (T(1) - T(2) * q) * f(link.second_fluid, j) + moving;
-      } else {
-        in_i = out_j + moving;
-      }
-      f(link.wall_cell, i) = in_i;
-      sent += out_j;
+      const T in_i = returned_population(f, x, link, rho_w, speed);
+      f(link.wall_cell, L::opposite(link.dir)) = in_i;
+      sent += f(x, link.dir);
       returned += in_i;
     }
     if (conserve_mass) f(x, 0) -= returned - sent;

@@ -5,7 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include <Eigen/Core>
+#include <Eigen/Dense>
 
 namespace lbm {
 

@@ -1,0 +1,51 @@
+/// \brief Force and torque on the walls by momentum exchange over the link list (Ladd 1994;
+/// Wen et al., JCP 266 (2014) 161 for moving walls).
+///
+/// Per link (fluid x, direction j into the wall, returning i = opposite(j)) the wall receives
+///   dP = (f*_j(x) + f_i(x)) c_j        per time step,
+/// where f*_j is the post-collision population sent into the wall and f_i the one the wall sweep
+/// returns. In the shifted storage f = g + w, so 2 w_j c_j is added per link. Evaluated on the
+/// post-collision state of a step, before the next wall sweep, so it sees exactly the populations
+/// that the next step exchanges.
+#pragma once
+
+#include <functional>
+
+#include "lbm/boundary/link_list.hpp"
+#include "lbm/boundary/wall_sweep.hpp"
+#include "lbm/core/types.hpp"
+#include "lbm/field/pdf_field.hpp"
+
+namespace lbm {
+
+struct WallLoad {
+  Vec3 force = Vec3::Zero();   ///< on the walls, lattice units (momentum per step)
+  Vec3 torque = Vec3::Zero();  ///< about `centre`, lattice units
+};
+
+/// `select(link)` restricts the sum to some links (e.g. one of several walls); null: all links.
+template <Real T>
+WallLoad wall_load(const LinkList& list, const PdfField<T>& f, double speed, const Vec3& centre,
+                   const std::function<bool(index_t cell, const WallLink&)>& select = nullptr) {
+  using L = D3Q19;
+  const Grid& g = f.grid();
+  WallLoad load;
+  for (std::size_t k = 0; k < list.cells.size(); ++k) {
+    const index_t x = list.cells[k];
+    const T rho_w = cell_density(f, x);
+    const auto [cx, cy, cz] = g.coords(x);
+    for (index_t l = list.offsets[k]; l < list.offsets[k + 1]; ++l) {
+      const WallLink& link = list.links[std::size_t(l)];
+      if (select && !select(x, link)) continue;
+      const int j = link.dir;
+      const double m = double(f(x, j)) + double(returned_population(f, x, link, rho_w, speed)) + 2.0 * L::w[j];
+      const Vec3 dp = m * Vec3(L::c[j][0], L::c[j][1], L::c[j][2]);
+      const Vec3 at = Vec3(cx, cy, cz) + link.q * Vec3(L::c[j][0], L::c[j][1], L::c[j][2]) - centre;
+      load.force += dp;
+      load.torque += at.cross(dp);
+    }
+  }
+  return load;
+}
+
+}  // namespace lbm
