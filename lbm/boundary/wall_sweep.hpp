@@ -14,12 +14,18 @@
 /// for a tau that varies from 0.5 to 1e4 between neighbouring cells.
 ///
 /// Mass: interpolated and moving-wall bounce-back do not return to a cell the mass it sent into
-/// the wall. With `conserve_mass` the difference is taken out of the cell's rest population (Bao,
-/// Yuan & Schaefer, JCP 227 (2008) 8472): the wall is impermeable cell by cell, the rest population
-/// carries no momentum and no stress, and the total mass is conserved to round-off.
+/// the wall. Along a staircase the moving-wall term alone moves O(6 w u_w) per link through the
+/// wall, in and out at neighbouring cells, so the imbalance of a single cell is large while the
+/// net over the wall is small. The sweep returns that net (summed in a fixed order, so the result
+/// does not depend on the thread count); the solver takes it back uniformly from the rest
+/// populations of all fluid cells in the next collision, which conserves the total mass to
+/// round-off without disturbing the flow. Removing each cell's own imbalance from its rest
+/// population (Bao, Yuan & Schaefer, JCP 227 (2008) 8472) was tried and rejected: it makes
+/// source-sink dipoles at the wall and a 6 % error in circular Couette flow (docs/numerics.md).
 #pragma once
 
 #include <cstddef>
+#include <vector>
 
 #include "lbm/boundary/link_list.hpp"
 #include "lbm/core/types.hpp"
@@ -52,25 +58,30 @@ inline T cell_density(const PdfField<T>& f, index_t x) {
   return T(1) + drho;
 }
 
-/// `speed` scales the wall velocities of the links (a spin-up ramp, 0..1).
+/// Fills the returning populations of every link. `speed` scales the wall velocities (a spin-up
+/// ramp, 0..1); `imbalance` (one entry per boundary cell, resized here) receives the mass each cell
+/// gets back minus what it sent. Returns the net mass the walls add in this step.
 template <Real T>
-void apply_walls(const LinkList& list, PdfField<T>& f, double speed, bool conserve_mass) {
+double apply_walls(const LinkList& list, PdfField<T>& f, double speed, std::vector<double>& imbalance) {
   using L = D3Q19;
   const auto ncells = static_cast<std::ptrdiff_t>(list.cells.size());
+  imbalance.resize(list.cells.size());
 #pragma omp parallel for schedule(static) if (ncells > 256)
   for (std::ptrdiff_t k = 0; k < ncells; ++k) {
     const index_t x = list.cells[std::size_t(k)];
     const T rho_w = cell_density(f, x);
-    T sent = 0, returned = 0;
+    double net = 0;
     for (index_t l = list.offsets[std::size_t(k)]; l < list.offsets[std::size_t(k) + 1]; ++l) {
       const WallLink& link = list.links[std::size_t(l)];
       const T in_i = returned_population(f, x, link, rho_w, speed);
       f(link.wall_cell, L::opposite(link.dir)) = in_i;
-      sent += f(x, link.dir);
-      returned += in_i;
+      net += double(in_i) - double(f(x, link.dir));
     }
-    if (conserve_mass) f(x, 0) -= returned - sent;
+    imbalance[std::size_t(k)] = net;
   }
+  double total = 0;
+  for (double v : imbalance) total += v;  // serial: independent of the thread count
+  return total;
 }
 
 }  // namespace lbm

@@ -3,7 +3,8 @@
 /// optimised kernel is tested against.
 ///
 /// One cell, in order:
-///  1. pull g_i(x) = g*_i(x - c_i) (wall slots were filled by the wall sweep);
+///  1. pull g_i(x) = g*_i(x - c_i) (wall slots were filled by the wall sweep); the rest population
+///     gives back the wall's net mass of the step (KernelParams::rest_shift);
 ///  2. moments: drho = sum g, rho = 1 + drho, u = (sum c g + F/2)/rho with F = rho a;
 ///  3. Pi* = sum c c g - drho c_s^2 I - rho u u - c (F u + u F) (see ForceStress), its deviatoric norm Q,
 ///     P = max(c_s^2 drho, P_min);
@@ -54,6 +55,7 @@ struct KernelParams {
   double ax = 0, ay = 0, az = 0;  ///< body acceleration (lattice units); force density F = rho a
   RelaxationBounds bounds{};
   ForceStress force_stress = ForceStress::kSteady;  ///< needs a per-cell source memory (see the kernel)
+  double rest_shift = 0;  ///< taken from every cell's rest population before the collision (mass correction)
 };
 
 /// `tau_prev` is read by the lagged solves (may equal outputs.tau: each cell reads its own value
@@ -68,6 +70,7 @@ ClipCounts stream_collide_reference(const PdfField<T>& src, PdfField<T>& dst, co
   const T ax = T(p.ax), ay = T(p.ay), az = T(p.az);
   const T tau_min = T(p.bounds.tau_min), tau_max = T(p.bounds.tau_max), p_min = T(p.bounds.p_min);
   const T cs2 = T(L::cs2);
+  const T rest_shift = T(p.rest_shift);
   const bool memory = p.force_stress == ForceStress::kSteady && source_memory;
   std::int64_t at_min = 0, at_max = 0, unyielded = 0, updated = 0;
 
@@ -90,6 +93,7 @@ ClipCounts stream_collide_reference(const PdfField<T>& src, PdfField<T>& dst, co
           const auto& c = L::c[i];
           f[i] = src(xs[c[0] + 1] + src_row[c[1] + 1][c[2] + 1], i);
         }
+        f[0] -= rest_shift;
 
         T drho = 0, jx = 0, jy = 0, jz = 0;
         T pxx = 0, pyy = 0, pzz = 0, pxy = 0, pxz = 0, pyz = 0;

@@ -47,6 +47,7 @@ class LatticeSolver {
       : setup_(setup), collision_(collision), rheology_(rheology), flags_(setup.grid), a_(setup.grid), b_(setup.grid) {
     flag_walls(setup.walls, flags_);
     links_ = build_links(setup.walls, flags_, setup.wall_scheme);
+    fluid_cells_ = flags_.count(kFluid);
     if (setup.store_tau) tau_ = AlignedBuffer<T>(std::size_t(setup.grid.size()), T(tau_init_guess()));
     if (setup.kernel.force_stress == ForceStress::kSteady)
       source_memory_ = AlignedBuffer<T>(std::size_t(setup.grid.size()), T(0));
@@ -63,6 +64,8 @@ class LatticeSolver {
   const ClipCounts& clips() const { return clips_; }
   long step_count() const { return steps_; }
   const T* tau_field() const { return tau_.size() ? tau_.data() : nullptr; }
+  /// Net mass the wall links injected over the run, before the correction took it back.
+  double wall_mass_added() const { return wall_mass_added_; }
 
   /// Scale factor of all wall velocities (spin-up ramp).
   void set_wall_speed(double s) { wall_speed_ = s; }
@@ -89,12 +92,15 @@ class LatticeSolver {
   }
 
   void step() {
-    apply_walls(links_, a_, wall_speed_, setup_.conserve_mass);
+    const double wall_mass = apply_walls(links_, a_, wall_speed_, imbalance_);
+    wall_mass_added_ += wall_mass;
+    KernelParams params = setup_.kernel;
+    params.rest_shift = setup_.conserve_mass ? wall_mass / double(fluid_cells_) : 0.0;
     T* tau = tau_.size() ? tau_.data() : nullptr;
     StepOutputs<T> out = outputs_;
     if (tau) out.tau = tau;
     T* memory = source_memory_.size() ? source_memory_.data() : nullptr;
-    clips_ = stream_collide_reference<T>(a_, b_, flags_, collision_, rheology_, setup_.kernel, tau, memory, out);
+    clips_ = stream_collide_reference<T>(a_, b_, flags_, collision_, rheology_, params, tau, memory, out);
     a_.swap(b_);
     ++steps_;
   }
@@ -159,6 +165,9 @@ class LatticeSolver {
   LinkList links_;
   AlignedBuffer<T> tau_;
   AlignedBuffer<T> source_memory_;  ///< a_n of ForceStress::kSteady
+  std::vector<double> imbalance_;   ///< per boundary cell, last wall sweep
+  index_t fluid_cells_ = 0;
+  double wall_mass_added_ = 0;  ///< net mass the walls injected, summed over the run (before correction)
   StepOutputs<T> outputs_{};
   ClipCounts clips_{};
   double wall_speed_ = 1.0;

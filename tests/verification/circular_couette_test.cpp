@@ -1,0 +1,74 @@
+// Acceptance 7 of the core solver: circular Couette flow between a rotating inner cylinder (radius
+// R1 = gap) and a fixed outer one (R2 = 2 gap), u_theta = A r + B / r. Interpolated bounce-back
+// (Bouzidi, with the moving-wall term) converges at second order; the staircase of half-way
+// bounce-back at about first order. Diffusive scaling: nu fixed, wall speed ~ 1 / gap, so the
+// compressibility error shrinks with the grid too.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "lbm/rheology/newtonian.hpp"
+#include "lbm/verification/exact_solutions.hpp"
+#include "verification/cylinder.hpp"
+
+namespace lbm {
+namespace {
+
+constexpr double kNu = 1.0 / 6.0;
+
+template <Real T>
+double couette_error(int gap, WallScheme scheme) {
+  const double r1 = gap, r2 = 2.0 * gap, u_wall = 0.32 / gap;
+  SolverSetup setup;
+  setup.grid = testing::disc_grid(r2);
+  const Vec3 c = testing::disc_centre(setup.grid);
+  setup.walls = {cylinder_outer_wall(c, r1, rotating_about_z(c, u_wall / r1)), cylinder_inner_wall(c, r2)};
+  setup.wall_scheme = scheme;
+  setup.kernel.bounds = {0.5 + 1e-9, 1e9, 1e-12};
+  const exact::TaylorCouette tc{r1, r2, u_wall / r1, 0.0};
+  LatticeSolver<T, TRT, Newtonian> s(setup, TRT{}, Newtonian{kNu});
+  // Start from the exact profile: the steady state is unique, this only shortens the transient.
+  s.initialise([&](int x, int y, int) {
+    const double rx = x - c.x(), ry = y - c.y(), r = std::hypot(rx, ry), ut = tc.u_theta(r) / r;
+    return Macro{1.0, -ry * ut, rx * ut, 0.0};
+  });
+  auto exact_fn = [&](double r) { return tc.u_theta(r); };
+  const long chunk = long(gap) * gap;
+  double err = testing::utheta_error(s, c, exact_fn), prev = 0;
+  for (int k = 0; k < 200; ++k) {
+    s.run(chunk);
+    prev = err;
+    err = testing::utheta_error(s, c, exact_fn);
+    if (k >= 8 && std::abs(err - prev) < 1e-4 * err) break;
+  }
+  return err;
+}
+
+template <Real T>
+void convergence(WallScheme scheme, double min_order, double max_order, double max_error_at_32) {
+  double e[3];
+  const int gaps[3] = {8, 16, 32};
+  for (int k = 0; k < 3; ++k) e[k] = couette_error<T>(gaps[k], scheme);
+  // Least-squares slope of log e against log gap.
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (int k = 0; k < 3; ++k) {
+    const double x = std::log(gaps[k]), y = std::log(e[k]);
+    sx += x, sy += y, sxx += x * x, sxy += x * y;
+  }
+  const double order = -(3 * sxy - sx * sy) / (3 * sxx - sx * sx);
+  std::printf("%s %-8s circular Couette u_theta relative L2: gap 8 %.3e, 16 %.3e, 32 %.3e; observed order %.2f\n",
+              precision_name<T>(), to_string(scheme), e[0], e[1], e[2], order);
+  EXPECT_GE(order, min_order) << to_string(scheme) << ": observed order " << order << " below " << min_order
+                              << " (errors " << e[0] << ", " << e[1] << ", " << e[2] << ")";
+  EXPECT_LE(order, max_order) << to_string(scheme) << ": observed order " << order << " above " << max_order;
+  EXPECT_LE(e[2], max_error_at_32) << to_string(scheme) << ": relative L2 error at 32 cells across the gap " << e[2]
+                                   << ", bound " << max_error_at_32;
+}
+
+TEST(CircularCouette, BouzidiIsSecondOrderDouble) { convergence<double>(WallScheme::kBouzidi, 1.8, 3.0, 0.005); }
+TEST(CircularCouette, BouzidiIsSecondOrderFloat) { convergence<float>(WallScheme::kBouzidi, 1.8, 3.0, 0.005); }
+TEST(CircularCouette, HalfWayStaircaseIsAboutFirstOrder) { convergence<double>(WallScheme::kHalfWay, 0.5, 1.5, 1.0); }
+
+}  // namespace
+}  // namespace lbm
