@@ -1,0 +1,72 @@
+// Acceptance 9 of the core solver: a full cylinder (R = 32 cells) in solid-body rotation with the
+// interpolated moving wall. After one revolution |u - omega x r| / (omega R) <= 1e-3 everywhere,
+// and the total mass drifts by less than 1e-10 per revolution. Mechanism: the wall sweep sums the
+// net mass its links inject in each step and the collision takes it back from every fluid cell's
+// rest population (boundary/wall_sweep.hpp). Without that correction the drift is reported.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "lbm/rheology/newtonian.hpp"
+#include "verification/cylinder.hpp"
+
+namespace lbm {
+namespace {
+
+struct RotationResult {
+  double max_dev, drift, injected;
+  long steps;
+};
+
+template <Real T>
+RotationResult solid_body(bool conserve_mass, double u_wall = 0.01) {
+  const double R = 32, omega = u_wall / R;
+  SolverSetup setup;
+  setup.grid = testing::disc_grid(R);
+  const Vec3 c = testing::disc_centre(setup.grid);
+  setup.walls = {cylinder_inner_wall(c, R, rotating_about_z(c, omega))};
+  setup.conserve_mass = conserve_mass;
+  setup.kernel.bounds = {0.5 + 1e-9, 1e9, 1e-12};
+  LatticeSolver<T, TRT, Newtonian> s(setup, TRT{}, Newtonian{0.1});
+  // Solid-body rotation with its centrifugal pressure p = p0 + rho omega^2 r^2 / 2 (c_s^2 = 1/3).
+  s.initialise([&](int x, int y, int) {
+    const double rx = x - c.x(), ry = y - c.y();
+    return Macro{1.0 + 1.5 * omega * omega * (rx * rx + ry * ry), -omega * ry, omega * rx, 0.0};
+  });
+  const double m0 = s.total_mass();
+  const long steps = std::lround(2 * std::numbers::pi / omega);
+  s.run(steps);
+  double dev = 0;
+  const Grid& g = s.grid();
+  for (int y = 0; y < g.ny; ++y)
+    for (int x = 0; x < g.nx; ++x) {
+      const index_t n = g.index(x, y, 0);
+      if (!s.flags().is_fluid(n)) continue;
+      const Macro m = s.macro(n);
+      dev = std::max(dev, std::hypot(m.ux + omega * (y - c.y()), m.uy - omega * (x - c.x())) / u_wall);
+    }
+  return {dev, std::abs(s.total_mass() - m0) / m0, s.wall_mass_added() / m0, steps};
+}
+
+TEST(SolidBody, RotationIsKeptAndMassConservedDouble) {
+  const RotationResult r = solid_body<double>(true);
+  const RotationResult raw = solid_body<double>(false);
+  std::printf(
+      "double solid body R = 32, one revolution (%ld steps): max |u - omega x r|/(omega R) = %.3e; mass drift %.3e "
+      "with the correction (walls injected %.3e, taken back), %.3e without it (max deviation then %.3e)\n",
+      r.steps, r.max_dev, r.drift, r.injected, raw.drift, raw.max_dev);
+  EXPECT_LE(r.max_dev, 1e-3) << "max |u - omega x r|/(omega R) " << r.max_dev << ", bound 1e-3";
+  EXPECT_LT(r.drift, 1e-10) << "relative mass drift per revolution " << r.drift << ", bound 1e-10";
+}
+
+TEST(SolidBody, RotationIsKeptFloat) {
+  const RotationResult r = solid_body<float>(true);
+  std::printf("float solid body R = 32: max deviation %.3e, mass drift per revolution %.3e\n", r.max_dev, r.drift);
+  EXPECT_LE(r.max_dev, 1e-3) << "max |u - omega x r|/(omega R) " << r.max_dev << ", bound 1e-3";
+  EXPECT_LT(r.drift, 1e-5) << "float relative mass drift per revolution " << r.drift << ", bound 1e-5";
+}
+
+}  // namespace
+}  // namespace lbm
