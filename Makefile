@@ -37,7 +37,7 @@ build: deps $(BUILD)/CMakeCache.txt
 	cmake --build $(BUILD) -j $(JOBS)
 
 run: build
-	$(BUILD)/apps/lbm_drum --out out/default
+	$(BUILD)/apps/lbm_drum --out out/default --overwrite
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(CTEST_JOBS)

@@ -25,11 +25,12 @@ struct WallLoad {
 
 /// `select(link)` restricts the sum to some links (e.g. one of several walls); null: all links.
 template <Real T>
-WallLoad wall_load(const LinkList& list, const PdfField<T>& f, double speed, const Vec3& centre,
+WallLoad wall_load(const LinkList& list, const PdfField<T>& f, double speed, const double accel[3], const Vec3& centre,
                    const std::function<bool(index_t cell, const WallLink&)>& select = nullptr) {
   using L = D3Q19;
   const Grid& g = f.grid();
   WallLoad load;
+  const T a[3] = {T(accel[0]), T(accel[1]), T(accel[2])};
   for (std::size_t k = 0; k < list.cells.size(); ++k) {
     const index_t x = list.cells[k];
     const T rho_w = cell_density(f, x);
@@ -38,7 +39,7 @@ WallLoad wall_load(const LinkList& list, const PdfField<T>& f, double speed, con
       const WallLink& link = list.links[std::size_t(l)];
       if (select && !select(x, link)) continue;
       const int j = link.dir;
-      const double m = double(f(x, j)) + double(returned_population(f, x, link, rho_w, speed)) + 2.0 * L::w[j];
+      const double m = double(f(x, j)) + double(returned_population(f, x, link, rho_w, a, speed)) + 2.0 * L::w[j];
       const Vec3 dp = m * Vec3(L::c[j][0], L::c[j][1], L::c[j][2]);
       const Vec3 at = Vec3(cx, cy, cz) + link.q * Vec3(L::c[j][0], L::c[j][1], L::c[j][2]) - centre;
       load.force += dp;

@@ -7,7 +7,8 @@
 ///   q <  1/2:  f_i(x) = 2q f*_j(x) + (1 - 2q) f*_j(x_ff)              + 6 w_j rho_w (c_i.u_w)
 ///   q >= 1/2:  f_i(x) = f*_j(x)/(2q) + (2q - 1)/(2q) f*_i(x)          + 6 w_j rho_w (c_i.u_w) / (2q)
 ///   q <  1/2 with no fluid x_ff: half-way bounce-back f_i(x) = f*_j(x) + 6 w_j rho_w (c_i.u_w)
-/// (6 = 2/c_s^2). At q = 1/2 both branches are half-way bounce-back with the moving-wall term.
+/// (6 = 2/c_s^2), applied to the deviation of each population from its cell's rest state (see
+/// returned_population). At q = 1/2 both branches are half-way bounce-back with the moving-wall term.
 /// The interpolation coefficients sum to one, so the formulas hold for the shifted populations.
 /// rho_w is the density of x (the moving-wall term is then exact for the local density).
 /// No coefficient depends on tau: unlike Mei-Luo-Shyy (singular at tau = 2), the scheme is safe
@@ -34,22 +35,6 @@
 
 namespace lbm {
 
-/// The population that returns to fluid cell x along one link (the formulas above).
-template <Real T>
-inline T returned_population(const PdfField<T>& f, index_t x, const WallLink& link, T rho_w, double speed) {
-  using L = D3Q19;
-  const int j = link.dir, i = L::opposite(j);
-  const T q = T(link.q);
-  const T moving = T(6.0 * L::w[j] * link.cu_wall * speed) * rho_w;
-  const T out_j = f(x, j);
-  if (q >= T(0.5)) {
-    const T inv2q = T(0.5) / q;
-    return inv2q * out_j + (T(1) - inv2q) * f(x, i) + inv2q * moving;
-  }
-  if (link.second_fluid >= 0) return T(2) * q * out_j + (T(1) - T(2) * q) * f(link.second_fluid, j) + moving;
-  return out_j + moving;
-}
-
 /// Density of cell x from its (shifted) populations.
 template <Real T>
 inline T cell_density(const PdfField<T>& f, index_t x) {
@@ -58,14 +43,56 @@ inline T cell_density(const PdfField<T>& f, index_t x) {
   return T(1) + drho;
 }
 
-/// Fills the returning populations of every link. `speed` scales the wall velocities (a spin-up
-/// ramp, 0..1); `imbalance` (one entry per boundary cell, resized here) receives the mass each cell
-/// gets back minus what it sent. Returns the net mass the walls add in this step.
+/// Post-collision population j of a cell of density rho at rest under the body acceleration a
+/// (shifted): g_j = w_j (rho - 1) + 1.5 w_j rho c_j.a (the rest state carries momentum F/2 after
+/// the collision; Guo's even part vanishes at u = 0).
 template <Real T>
-double apply_walls(const LinkList& list, PdfField<T>& f, double speed, std::vector<double>& imbalance) {
+inline T rest_population(int j, T rho, const T a[3]) {
+  using L = D3Q19;
+  const T ca = T(L::c[j][0]) * a[0] + T(L::c[j][1]) * a[1] + T(L::c[j][2]) * a[2];
+  return T(L::w[j]) * ((rho - T(1)) + T(1.5) * rho * ca);
+}
+
+/// The population that returns to fluid cell x along one link. Each post-collision population is
+/// split into the hydrostatic rest state of its own cell (rest_population) and the deviation from
+/// it; the rest part is bounced back as it is and only the deviation is interpolated. Plain Bouzidi
+/// interpolates the density difference between x and x_ff and the force's odd part too, which
+/// drives spurious currents of order g_lat at a curved wall under gravity (7e-5 in a resting
+/// R = 32 drum with g_lat = 1.6e-4, 3 % of a rolling drum's wall speed); split this way, a fluid at
+/// rest stays at rest to round-off. Without a body force and a density gradient the split changes
+/// nothing (the coefficients sum to one).
+template <Real T>
+inline T returned_population(const PdfField<T>& f, index_t x, const WallLink& link, T rho_x, const T a[3],
+                             double speed) {
+  using L = D3Q19;
+  const int j = link.dir, i = L::opposite(j);
+  const T q = T(link.q);
+  const T moving = T(6.0 * L::w[j] * link.cu_wall * speed) * rho_x;
+  const T rest_j = rest_population<T>(j, rho_x, a);
+  if (q >= T(0.5)) {
+    const T inv2q = T(0.5) / q;
+    const T dev_j = f(x, j) - rest_j, dev_i = f(x, i) - rest_population<T>(i, rho_x, a);
+    return rest_j + inv2q * dev_j + (T(1) - inv2q) * dev_i + inv2q * moving;
+  }
+  if (link.second_fluid >= 0) {
+    const index_t ff = link.second_fluid;
+    const T dev_j = f(x, j) - rest_j, dev_ff = f(ff, j) - rest_population<T>(j, cell_density(f, ff), a);
+    return rest_j + T(2) * q * dev_j + (T(1) - T(2) * q) * dev_ff + moving;
+  }
+  return f(x, j) + moving;
+}
+
+/// Fills the returning populations of every link. `speed` scales the wall velocities (a spin-up
+/// ramp, 0..1), `accel` is the body acceleration (lattice units); `imbalance` (one entry per
+/// boundary cell, resized here) receives the mass each cell gets back minus what it sent. Returns
+/// the net mass the walls add in this step.
+template <Real T>
+double apply_walls(const LinkList& list, PdfField<T>& f, double speed, const double accel[3],
+                   std::vector<double>& imbalance) {
   using L = D3Q19;
   const auto ncells = static_cast<std::ptrdiff_t>(list.cells.size());
   imbalance.resize(list.cells.size());
+  const T a[3] = {T(accel[0]), T(accel[1]), T(accel[2])};
 #pragma omp parallel for schedule(static) if (ncells > 256)
   for (std::ptrdiff_t k = 0; k < ncells; ++k) {
     const index_t x = list.cells[std::size_t(k)];
@@ -73,7 +100,7 @@ double apply_walls(const LinkList& list, PdfField<T>& f, double speed, std::vect
     double net = 0;
     for (index_t l = list.offsets[std::size_t(k)]; l < list.offsets[std::size_t(k) + 1]; ++l) {
       const WallLink& link = list.links[std::size_t(l)];
-      const T in_i = returned_population(f, x, link, rho_w, speed);
+      const T in_i = returned_population(f, x, link, rho_w, a, speed);
       f(link.wall_cell, L::opposite(link.dir)) = in_i;
       net += double(in_i) - double(f(x, link.dir));
     }

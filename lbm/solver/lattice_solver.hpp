@@ -92,7 +92,8 @@ class LatticeSolver {
   }
 
   void step() {
-    const double wall_mass = apply_walls(links_, a_, wall_speed_, imbalance_);
+    const double accel[3] = {setup_.kernel.ax, setup_.kernel.ay, setup_.kernel.az};
+    const double wall_mass = apply_walls(links_, a_, wall_speed_, accel, imbalance_);
     wall_mass_added_ += wall_mass;
     KernelParams params = setup_.kernel;
     params.rest_shift = setup_.conserve_mass ? wall_mass / double(fluid_cells_) : 0.0;

@@ -63,7 +63,8 @@ TEST(WallSweep, ReportsTheNetMassOfTheWallsAndTheStepConservesIt) {
     for (int i = 0; i < L::Q; ++i) f(n, i) = noise(rng);
   const PdfField<double> before = f;
   std::vector<double> imbalance;
-  const double net = apply_walls(links, f, 1.0, imbalance);
+  const double accel[3] = {0, -1e-4, 0};
+  const double net = apply_walls(links, f, 1.0, accel, imbalance);
   double expected = 0;
   for (std::size_t k = 0; k < links.cells.size(); ++k) {
     double cell = 0;

@@ -57,7 +57,8 @@ void couette_stress(double I_target, double tol) {
   const double I = d * gd / std::sqrt(P * kPhi);
   const double mu = exact::mu_of_I(I, 0.39, 0.55, 0.279);
   // Momentum exchange on the top wall (links into y = kH + 1), per unit wall area (nx = nz = 1).
-  const WallLoad top = wall_load(s.links(), s.populations(), 1.0, Vec3::Zero(),
+  const double no_force[3] = {0, 0, 0};
+  const WallLoad top = wall_load(s.links(), s.populations(), 1.0, no_force, Vec3::Zero(),
                                  [&](index_t, const WallLink& l) { return D3Q19::c[l.dir][1] > 0; });
   const double wall = -top.force.x();  // the fluid drags the top wall back: stress on the fluid is +
   const double e_wall = wall / (mu * P) - 1, e_int = sigma / (mu * P) - 1;

@@ -68,5 +68,39 @@ TEST(SolidBody, RotationIsKeptFloat) {
   EXPECT_LT(r.drift, 1e-5) << "float relative mass drift per revolution " << r.drift << ", bound 1e-5";
 }
 
+// A drum at rest under gravity must stay at rest: the curved wall must keep the hydrostatic
+// balance. Plain linear Bouzidi interpolates the density difference and the force's odd part
+// between x and x_ff and drives currents of order g_lat (7.4e-5 here); the rest-state split of
+// boundary/wall_sweep.hpp keeps the fluid at rest to round-off.
+template <Real T>
+double resting_drum_max_speed(WallScheme scheme) {
+  const double R = 32, g = 1.5625e-4;  // g_lat of a 64-cell, 0.2 m drum at a 3 % budget
+  SolverSetup setup;
+  setup.grid = testing::disc_grid(R);
+  const Vec3 c = testing::disc_centre(setup.grid);
+  setup.walls = {cylinder_inner_wall(c, R)};
+  setup.wall_scheme = scheme;
+  setup.kernel.ay = -g;
+  setup.kernel.bounds = {0.5 + 1e-9, 1e9, 1e-12};
+  LatticeSolver<T, TRT, Newtonian> s(setup, TRT{}, Newtonian{0.0228});
+  s.initialise([&](int, int y, int) { return Macro{std::exp(3 * g * (c.y() - y)), 0.0, 0.0, 0.0}; });
+  s.run(5000);
+  double umax = 0;
+  testing::for_each_fluid_polar(s, c,
+                                [&](double, double, const Macro& m) { umax = std::max(umax, std::hypot(m.ux, m.uy)); });
+  return umax;
+}
+
+TEST(SolidBody, RestingDrumUnderGravityStaysAtRest) {
+  const double bouzidi = resting_drum_max_speed<double>(WallScheme::kBouzidi);
+  const double half_way = resting_drum_max_speed<double>(WallScheme::kHalfWay);
+  const double bouzidi_f = resting_drum_max_speed<float>(WallScheme::kBouzidi);
+  std::printf("resting drum under gravity, 5000 steps: max |u| Bouzidi %.3e, half-way %.3e (float Bouzidi %.3e)\n",
+              bouzidi, half_way, bouzidi_f);
+  EXPECT_LT(bouzidi, 1e-10) << "spurious current at the curved wall " << bouzidi << ", bound 1e-10";
+  EXPECT_LT(half_way, 1e-10) << "spurious current at the staircase wall " << half_way << ", bound 1e-10";
+  EXPECT_LT(bouzidi_f, 1e-6) << "float: spurious current " << bouzidi_f << ", bound 1e-6";
+}
+
 }  // namespace
 }  // namespace lbm
