@@ -1,6 +1,8 @@
 // Invariants of the reference stream-collide kernel on random states.
 #include <gtest/gtest.h>
 
+#include <omp.h>
+
 #include <random>
 
 #include "lbm/rheology/mu_i.hpp"
@@ -88,6 +90,34 @@ TEST(Kernel, FloatTracksDouble) {
   double worst = 0;
   for (index_t n = 0; n < s.grid.size(); ++n) worst = std::max(worst, std::abs(d.macro(n).ux - f.macro(n).ux));
   EXPECT_LT(worst, 1e-6) << "float and double velocities differ by " << worst << " after 50 steps";
+}
+
+TEST(Kernel, ResultDoesNotDependOnTheThreadCount) {
+  // A curved moving wall, gravity and mu(I): every path of the step, bit for bit with 1 and 2 threads.
+  auto run = [](int threads) {
+    omp_set_num_threads(threads);
+    SolverSetup s;
+    s.grid = {24, 24, 10};
+    const Vec3 c(11.6, 11.3, 0);
+    s.walls = {cylinder_inner_wall(c, 10.4, rotating_about_z(c, 1e-3))};
+    s.kernel.ay = -1e-4;
+    s.kernel.bounds = {0.51, 500.0, 1e-8};
+    MuI m;
+    m.d = 1, m.rho_p = 1 / 0.6;
+    LatticeSolver<double, TRT, MuI> solver(s, TRT{}, m);
+    solver.initialise([&](int, int y, int) { return Macro{std::exp(3e-4 * (c.y() - y)), 0, 0, 0}; });
+    solver.run(40);
+    std::vector<double> out;
+    for (index_t n = 0; n < s.grid.size(); ++n)
+      for (int i = 0; i < L::Q; ++i) out.push_back(solver.populations()(n, i));
+    return out;
+  };
+  const int saved = omp_get_max_threads();
+  const auto one = run(1), two = run(2);
+  omp_set_num_threads(saved);
+  std::size_t differ = 0;
+  for (std::size_t k = 0; k < one.size(); ++k) differ += one[k] != two[k];
+  EXPECT_EQ(differ, 0u) << differ << " of " << one.size() << " populations differ between 1 and 2 threads";
 }
 
 }  // namespace
