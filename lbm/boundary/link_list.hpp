@@ -32,7 +32,7 @@ inline const char* to_string(WallScheme s) { return s == WallScheme::kHalfWay ? 
 
 struct WallLink {
   index_t wall_cell;     ///< x_f + c_dir
-  index_t second_fluid;  ///< x_f - c_dir if it is fluid, else -1
+  index_t second_fluid;  ///< x_f - c_dir if it is not a wall, else -1 (a gas cell is checked at run time)
   double q;              ///< wall distance along c_dir, in (0, 1]
   double cu_wall;        ///< c_opposite(dir) . u_wall at the cut point (lattice units, full speed)
   std::int8_t dir;       ///< direction from the fluid cell into the wall
@@ -80,7 +80,7 @@ inline LinkList build_links(const Walls& walls, const FlagField& flags, WallSche
     for (int y = 0; y < g.ny; ++y)
       for (int x = 0; x < g.nx; ++x) {
         const index_t n = g.index(x, y, z);
-        if (!flags.is_fluid(n)) continue;
+        if (flags.is_wall(n)) continue;  // every cell that is or may become liquid
         const std::size_t first = out.links.size();
         for (int j = 1; j < L::Q; ++j) {
           const auto& c = L::c[j];
@@ -100,7 +100,7 @@ inline LinkList build_links(const Walls& walls, const FlagField& flags, WallSche
           const int i = L::opposite(j);
           const double cu = L::c[i][0] * u.x() + L::c[i][1] * u.y() + L::c[i][2] * u.z();
           const index_t ff = g.neighbour(x, y, z, -c[0], -c[1], -c[2]);
-          WallLink link{nb, flags.is_fluid(ff) ? ff : -1, scheme == WallScheme::kHalfWay ? 0.5 : q, cu, std::int8_t(j)};
+          WallLink link{nb, flags.is_wall(ff) ? -1 : ff, scheme == WallScheme::kHalfWay ? 0.5 : q, cu, std::int8_t(j)};
           if (link.q < 0.5 && link.second_fluid < 0) ++out.fallbacks;
           out.links.push_back(link);
         }

@@ -30,6 +30,7 @@
 
 #include "lbm/boundary/link_list.hpp"
 #include "lbm/core/types.hpp"
+#include "lbm/field/flag_field.hpp"
 #include "lbm/field/pdf_field.hpp"
 #include "lbm/lattice/d3q19.hpp"
 
@@ -41,6 +42,14 @@ inline T cell_density(const PdfField<T>& f, index_t x) {
   T drho = 0;
   for (int i = 0; i < D3Q19::Q; ++i) drho += f(x, i);
   return T(1) + drho;
+}
+
+/// The same, summed in double whatever the storage precision (mass bookkeeping).
+template <Real T>
+inline double cell_density_double(const PdfField<T>& f, index_t x) {
+  double drho = 0;
+  for (int i = 0; i < D3Q19::Q; ++i) drho += double(f(x, i));
+  return 1.0 + drho;
 }
 
 /// Post-collision population j of a cell of density rho at rest under the body acceleration a
@@ -61,20 +70,22 @@ inline T rest_population(int j, T rho, const T a[3]) {
 /// R = 32 drum with g_lat = 1.6e-4, 3 % of a rolling drum's wall speed); split this way, a fluid at
 /// rest stays at rest to round-off. Without a body force and a density gradient the split changes
 /// nothing (the coefficients sum to one).
+/// `flags` (may be null: every cell liquid) says whether the second node is gas at this step.
 template <Real T>
-inline T returned_population(const PdfField<T>& f, index_t x, const WallLink& link, T rho_x, const T a[3],
-                             double speed) {
+inline T returned_population(const PdfField<T>& f, index_t x, const WallLink& link, T rho_x, const T a[3], double speed,
+                             const FlagField* flags = nullptr) {
   using L = D3Q19;
   const int j = link.dir, i = L::opposite(j);
   const T q = T(link.q);
   const T moving = T(6.0 * L::w[j] * link.cu_wall * speed) * rho_x;
+  if (q == T(0.5)) return f(x, j) + moving;  // half-way: the split cancels; keep it exact in float
   const T rest_j = rest_population<T>(j, rho_x, a);
-  if (q >= T(0.5)) {
+  if (q > T(0.5)) {
     const T inv2q = T(0.5) / q;
     const T dev_j = f(x, j) - rest_j, dev_i = f(x, i) - rest_population<T>(i, rho_x, a);
     return rest_j + inv2q * dev_j + (T(1) - inv2q) * dev_i + inv2q * moving;
   }
-  if (link.second_fluid >= 0) {
+  if (link.second_fluid >= 0 && (!flags || flags->is_liquid(link.second_fluid))) {
     const index_t ff = link.second_fluid;
     const T dev_j = f(x, j) - rest_j, dev_ff = f(ff, j) - rest_population<T>(j, cell_density(f, ff), a);
     return rest_j + T(2) * q * dev_j + (T(1) - T(2) * q) * dev_ff + moving;
@@ -84,11 +95,13 @@ inline T returned_population(const PdfField<T>& f, index_t x, const WallLink& li
 
 /// Fills the returning populations of every link. `speed` scales the wall velocities (a spin-up
 /// ramp, 0..1), `accel` is the body acceleration (lattice units); `imbalance` (one entry per
-/// boundary cell, resized here) receives the mass each cell gets back minus what it sent. Returns
-/// the net mass the walls add in this step.
+/// boundary cell, resized here) receives the mass each cell gets back minus what it sent. With
+/// `flags` (a free surface) gas cells are skipped and only fluid cells count in the imbalance: an
+/// interface cell's mass is tracked apart from its populations. Returns the net mass the walls add
+/// to the fluid cells in this step.
 template <Real T>
 double apply_walls(const LinkList& list, PdfField<T>& f, double speed, const double accel[3],
-                   std::vector<double>& imbalance) {
+                   std::vector<double>& imbalance, const FlagField* flags = nullptr) {
   using L = D3Q19;
   const auto ncells = static_cast<std::ptrdiff_t>(list.cells.size());
   imbalance.resize(list.cells.size());
@@ -96,15 +109,17 @@ double apply_walls(const LinkList& list, PdfField<T>& f, double speed, const dou
 #pragma omp parallel for schedule(static) if (ncells > 256)
   for (std::ptrdiff_t k = 0; k < ncells; ++k) {
     const index_t x = list.cells[std::size_t(k)];
+    imbalance[std::size_t(k)] = 0;
+    if (flags && !flags->is_liquid(x)) continue;
     const T rho_w = cell_density(f, x);
     double net = 0;
     for (index_t l = list.offsets[std::size_t(k)]; l < list.offsets[std::size_t(k) + 1]; ++l) {
       const WallLink& link = list.links[std::size_t(l)];
-      const T in_i = returned_population(f, x, link, rho_w, a, speed);
+      const T in_i = returned_population(f, x, link, rho_w, a, speed, flags);
       f(link.wall_cell, L::opposite(link.dir)) = in_i;
       net += double(in_i) - double(f(x, link.dir));
     }
-    imbalance[std::size_t(k)] = net;
+    imbalance[std::size_t(k)] = (!flags || flags->is_fluid(x)) ? net : 0.0;
   }
   double total = 0;
   for (double v : imbalance) total += v;  // serial: independent of the thread count

@@ -55,22 +55,26 @@ struct KernelParams {
   double ax = 0, ay = 0, az = 0;  ///< body acceleration (lattice units); force density F = rho a
   RelaxationBounds bounds{};
   ForceStress force_stress = ForceStress::kSteady;  ///< needs a per-cell source memory (see the kernel)
-  double rest_shift = 0;  ///< taken from every cell's rest population before the collision (mass correction)
+  double rest_shift = 0;  ///< taken from every fluid cell's rest population before the collision (mass correction)
+  double interface_tau_min = 0;  ///< floor of tau in interface cells (the free surface), if above tau_min
 };
 
 /// `tau_prev` is read by the lagged solves (may equal outputs.tau: each cell reads its own value
 /// before writing it). `source_memory` (a_n of ForceStress::kSteady, read and updated in place)
-/// may be null, and then the accelerating correction is used.
+/// may be null, and then the accelerating correction is used. `fill` (may be null) weights the body
+/// force of interface cells by their fill level (waLBerla's force weighting): F = fill rho a.
 template <Real T, class Collision, class Rheology>
 ClipCounts stream_collide_reference(const PdfField<T>& src, PdfField<T>& dst, const FlagField& flags,
                                     const Collision& collision, const Rheology& rheology, const KernelParams& p,
-                                    const T* tau_prev, T* source_memory, const StepOutputs<T>& out) {
+                                    const T* tau_prev, T* source_memory, const StepOutputs<T>& out,
+                                    const T* fill = nullptr) {
   using L = D3Q19;
   const Grid& g = src.grid();
   const T ax = T(p.ax), ay = T(p.ay), az = T(p.az);
   const T tau_min = T(p.bounds.tau_min), tau_max = T(p.bounds.tau_max), p_min = T(p.bounds.p_min);
   const T cs2 = T(L::cs2);
   const T rest_shift = T(p.rest_shift);
+  const T tau_min_interface = T(p.interface_tau_min);
   const bool memory = p.force_stress == ForceStress::kSteady && source_memory;
   std::int64_t at_min = 0, at_max = 0, unyielded = 0, updated = 0;
 
@@ -85,7 +89,9 @@ ClipCounts stream_collide_reference(const PdfField<T>& src, PdfField<T>& dst, co
               index_t(g.nx) * (Grid::wrap(y - dy, g.ny) + index_t(g.ny) * Grid::wrap(z - dz, g.nz));
       for (int x = 0; x < g.nx; ++x) {
         const index_t n = g.index(x, y, z);
-        if (!flags.is_fluid(n)) continue;
+        const std::uint8_t flag = flags[n];
+        if (!(flag & kLiquid)) continue;
+        const bool interface = flag & kInterface;
         const int xs[3] = {Grid::wrap(x + 1, g.nx), x, Grid::wrap(x - 1, g.nx)};  // x - cx for cx = -1, 0, 1
 
         T f[L::Q];
@@ -93,7 +99,7 @@ ClipCounts stream_collide_reference(const PdfField<T>& src, PdfField<T>& dst, co
           const auto& c = L::c[i];
           f[i] = src(xs[c[0] + 1] + src_row[c[1] + 1][c[2] + 1], i);
         }
-        f[0] -= rest_shift;
+        if (!interface) f[0] -= rest_shift;
 
         T drho = 0, jx = 0, jy = 0, jz = 0;
         T pxx = 0, pyy = 0, pzz = 0, pxy = 0, pxz = 0, pyz = 0;
@@ -105,7 +111,8 @@ ClipCounts stream_collide_reference(const PdfField<T>& src, PdfField<T>& dst, co
           pxy += cx * cy * f[i], pxz += cx * cz * f[i], pyz += cy * cz * f[i];
         }
         const T rho = T(1) + drho;
-        const T fx = rho * ax, fy = rho * ay, fz = rho * az;
+        const T weight = (interface && fill) ? fill[n] : T(1);
+        const T fx = weight * rho * ax, fy = weight * rho * ay, fz = weight * rho * az;
         const T ux = (jx + T(0.5) * fx) / rho, uy = (jy + T(0.5) * fy) / rho, uz = (jz + T(0.5) * fz) / rho;
         const T usq = ux * ux + uy * uy + uz * uz;
 
@@ -132,15 +139,15 @@ ClipCounts stream_collide_reference(const PdfField<T>& src, PdfField<T>& dst, co
         } else if (tau < tau_min) {
           tau = tau_min, ++at_min;
         }
+        if (interface && tau < tau_min_interface) tau = tau_min_interface;
         const T wp = T(1) / tau;
         const T wm = collision.omega_minus(tau);
         const T kp = T(1) - T(0.5) * wp, km = T(1) - T(0.5) * wm;
 
-        {  // rest population: even only
-          const T geq = equilibrium_shifted<T>(0, drho, rho, ux, uy, uz, usq);
-          const GuoTerms<T> F = guo_terms<T>(0, ux, uy, uz, fx, fy, fz);
-          dst(n, 0) = f[0] - wp * (f[0] - geq) + kp * F.even;
-        }
+        // Moving populations in pairs; the rest population then closes the mass balance exactly:
+        // in float the rounding of the equilibrium's second-order terms does not cancel and left a
+        // systematic mass drift (1e-6 per 2e4 steps in a sloshing tank) before this was done.
+        double moved = 0;
         for (int i = 1; i < L::Q; i += 2) {
           const int ib = i + 1;
           const T geq_i = equilibrium_shifted<T>(i, drho, rho, ux, uy, uz, usq);
@@ -150,9 +157,14 @@ ClipCounts stream_collide_reference(const PdfField<T>& src, PdfField<T>& dst, co
           const GuoTerms<T> F = guo_terms<T>(i, ux, uy, uz, fx, fy, fz);  // F(ib) = (even, -odd)
           const T dp = -wp * (fp - ep) + kp * F.even;
           const T dm = -wm * (fm - em) + km * F.odd;
-          dst(n, i) = f[i] + dp + dm;
-          dst(n, ib) = f[ib] + dp - dm;
+          const T out_i = f[i] + dp + dm, out_b = f[ib] + dp - dm;
+          dst(n, i) = out_i;
+          dst(n, ib) = out_b;
+          moved += double(out_i) + double(out_b);
         }
+        double mass_in = 0;
+        for (int i = 0; i < L::Q; ++i) mass_in += double(f[i]);
+        dst(n, 0) = T(mass_in - moved);  // = f0 - w+ (f0 - f0^eq) + (1 - w+/2) F0^+ up to round-off
 
         if (memory) source_memory[n] = (T(1) - wp) * source_memory[n] + kp;
         if (out.tau) out.tau[n] = tau;

@@ -9,8 +9,11 @@
 namespace lbm {
 
 enum CellFlag : std::uint8_t {
-  kFluid = 1u << 0,  ///< collided and streamed
-  kWall = 1u << 1,   ///< solid: never collided; its slots carry the wall's reflected populations
+  kFluid = 1u << 0,               ///< collided and streamed; its mass is its density
+  kWall = 1u << 1,                ///< solid: never collided; its slots carry the wall's reflected populations
+  kInterface = 1u << 2,           ///< free surface: collided, with a tracked mass m and fill m / rho
+  kGas = 1u << 3,                 ///< void: never updated; its slots carry the reconstructed populations
+  kLiquid = kFluid | kInterface,  ///< the cells that are collided
 };
 
 class FlagField {
@@ -22,6 +25,9 @@ class FlagField {
   std::uint8_t operator[](index_t n) const { return data_[std::size_t(n)]; }
   bool is_fluid(index_t n) const { return data_[std::size_t(n)] & kFluid; }
   bool is_wall(index_t n) const { return data_[std::size_t(n)] & kWall; }
+  bool is_liquid(index_t n) const { return data_[std::size_t(n)] & kLiquid; }
+  bool is_interface(index_t n) const { return data_[std::size_t(n)] & kInterface; }
+  std::uint8_t* data() { return data_.data(); }
   const std::uint8_t* data() const { return data_.data(); }
   index_t count(std::uint8_t flag) const {
     index_t c = 0;

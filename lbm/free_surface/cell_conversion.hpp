@@ -1,0 +1,185 @@
+/// \brief Cell conversions after stream-collide, with refilling and excess-mass redistribution,
+/// in this order (Thuerey 2007; the same choices as waLBerla's free-surface module, our own code):
+///  1. mark: interface -> fluid if m > (1 + kappa) rho or it has no gas neighbour; interface -> gas
+///     if m < -kappa rho or it has no liquid neighbour;
+///  2. close the interface: gas neighbours of a filling cell become interface; an emptying cell
+///     next to a filling one stays interface; fluid neighbours of an emptying cell become interface;
+///  3. refill new interface cells from gas with the equilibrium of the mean density and velocity of
+///     their liquid neighbours plus the mean non-equilibrium part of those neighbours (waLBerla's
+///     EquilibriumAndNonEquilibriumRefilling): a mu(I) cell must not start stress-free;
+///  4. apply the new states; a filled cell keeps rho and gives away m - rho, an emptied one gives
+///     away m;
+///  5. each converting cell shares its excess equally among its neighbours that are liquid after
+///     the step (interface cells add it to m, fluid cells to their rest population, hence to rho).
+///     A cell that has no such neighbour does not convert and keeps its mass: nothing is lost.
+/// Every pass is a gather (a cell writes only itself), so the result does not depend on threads.
+#pragma once
+
+#include <algorithm>
+#include <cstddef>
+
+#include "lbm/boundary/wall_sweep.hpp"
+#include "lbm/collision/equilibrium.hpp"
+#include "lbm/field/flag_field.hpp"
+#include "lbm/field/pdf_field.hpp"
+#include "lbm/free_surface/cell_types.hpp"
+#include "lbm/lattice/d3q19.hpp"
+
+namespace lbm {
+
+namespace detail {
+
+template <class Fn>
+void for_each_cell(const Grid& g, Fn&& fn) {
+#pragma omp parallel for collapse(2) schedule(static) if (g.size() > 4096)
+  for (int z = 0; z < g.nz; ++z)
+    for (int y = 0; y < g.ny; ++y)
+      for (int x = 0; x < g.nx; ++x) fn(g.index(x, y, z), x, y, z);
+}
+
+template <class Fn>
+void for_each_neighbour(const Grid& g, int x, int y, int z, Fn&& fn) {
+  for (int i = 1; i < D3Q19::Q; ++i) fn(g.neighbour(x, y, z, D3Q19::c[i][0], D3Q19::c[i][1], D3Q19::c[i][2]));
+}
+
+/// Velocity of a liquid cell from its stored post-collision populations (force fill-weighted).
+template <Real T>
+void cell_velocity(const PdfField<T>& f, index_t n, T rho, T weight, const double a[3], T u[3]) {
+  using L = D3Q19;
+  T j[3] = {0, 0, 0};
+  for (int i = 0; i < L::Q; ++i)
+    for (int d = 0; d < 3; ++d) j[d] += T(L::c[i][d]) * f(n, i);
+  for (int d = 0; d < 3; ++d) u[d] = j[d] / rho - T(0.5) * weight * T(a[d]);
+}
+
+}  // namespace detail
+
+template <Real T>
+ConversionCounts convert_cells(PdfField<T>& f, FlagField& flags, FreeSurfaceFields<T>& fs,
+                               const FreeSurfaceParams& params, const double accel[3]) {
+  using L = D3Q19;
+  const Grid& g = f.grid();
+  auto& conv = fs.conv;
+  const T kappa = T(params.kappa);
+
+  // 1. Mark interface cells.
+  detail::for_each_cell(g, [&](index_t n, int x, int y, int z) {
+    conv[std::size_t(n)] = kKeep;
+    if (!(flags[n] & kInterface)) return;
+    bool gas = false, liquid = false;
+    detail::for_each_neighbour(g, x, y, z, [&](index_t nb) {
+      gas = gas || (flags[nb] & kGas);
+      liquid = liquid || (flags[nb] & kLiquid);
+    });
+    const double m = fs.mass[std::size_t(n)], rho = cell_density_double(f, n);
+    if (m > (1 + double(kappa)) * rho || !gas)
+      conv[std::size_t(n)] = kInterfaceToFluid;
+    else if (m < -double(kappa) * rho || !liquid)
+      conv[std::size_t(n)] = kInterfaceToGas;
+  });
+  // 2a. Gas next to a filling cell becomes interface; an emptying cell next to a filling one stays.
+  //     Written into the high bits so the pass reads only the marks of pass 1.
+  constexpr std::uint8_t kNew = 0x10;
+  detail::for_each_cell(g, [&](index_t n, int x, int y, int z) {
+    const std::uint8_t fl = flags[n], c = conv[std::size_t(n)];
+    if (!(fl & kGas) && c != kInterfaceToGas) return;
+    bool filling = false;
+    detail::for_each_neighbour(
+        g, x, y, z, [&](index_t nb) { filling = filling || (conv[std::size_t(nb)] & 0x0f) == kInterfaceToFluid; });
+    if (!filling) return;
+    conv[std::size_t(n)] = std::uint8_t(kNew | ((fl & kGas) ? kGasToInterface : kKeep));
+  });
+  detail::for_each_cell(g, [&](index_t n, int, int, int) {
+    if (conv[std::size_t(n)] & kNew) conv[std::size_t(n)] &= 0x0f;
+  });
+  // 2b. Fluid next to an emptying cell becomes interface.
+  detail::for_each_cell(g, [&](index_t n, int x, int y, int z) {
+    if (!(flags[n] & kFluid)) return;
+    bool emptying = false;
+    detail::for_each_neighbour(g, x, y, z,
+                               [&](index_t nb) { emptying = emptying || conv[std::size_t(nb)] == kInterfaceToGas; });
+    if (emptying) conv[std::size_t(n)] = kFluidToInterface;
+  });
+  // 3. Refill: equilibrium of the neighbours' mean rho and u, plus their mean non-equilibrium part.
+  detail::for_each_cell(g, [&](index_t n, int x, int y, int z) {
+    if (conv[std::size_t(n)] != kGasToInterface) return;
+    double rho_sum = 0, u_sum[3] = {0, 0, 0}, neq[L::Q] = {};
+    int count = 0;
+    detail::for_each_neighbour(g, x, y, z, [&](index_t nb) {
+      if (!(flags[nb] & kLiquid) || conv[std::size_t(nb)] == kInterfaceToGas) return;
+      const T rho = cell_density(f, nb);
+      T u[3];
+      detail::cell_velocity(f, nb, rho, (flags[nb] & kInterface) ? fs.fill[std::size_t(nb)] : T(1), accel, u);
+      const T usq = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+      for (int i = 0; i < L::Q; ++i)
+        neq[i] += double(f(nb, i)) - double(equilibrium_shifted<T>(i, rho - T(1), rho, u[0], u[1], u[2], usq));
+      rho_sum += rho, u_sum[0] += u[0], u_sum[1] += u[1], u_sum[2] += u[2];
+      ++count;
+    });
+    const double rho = rho_sum / count, ux = u_sum[0] / count, uy = u_sum[1] / count, uz = u_sum[2] / count;
+    const double usq = ux * ux + uy * uy + uz * uz;
+    for (int i = 0; i < L::Q; ++i)
+      f(n, i) = T(equilibrium_shifted<double>(i, rho - 1.0, rho, ux, uy, uz, usq) + neq[i] / count);
+  });
+  // 4. Which cells are liquid after the step; a converting cell with no such neighbour has nowhere
+  //    to put its excess and does not convert. Receivers are counted and gathered with this same
+  //    predicate, evaluated once before anything changes, so every share lands exactly once.
+  auto& after = fs.after;
+  detail::for_each_cell(g, [&](index_t n, int, int, int) {
+    const std::uint8_t fl = flags[n], c = conv[std::size_t(n)];
+    after[std::size_t(n)] =
+        (fl & kFluid) || ((fl & kInterface) && c != kInterfaceToGas) || ((fl & kGas) && c == kGasToInterface);
+  });
+  std::int64_t kept = 0;
+  detail::for_each_cell(g, [&](index_t n, int x, int y, int z) {
+    const std::uint8_t c = conv[std::size_t(n)];
+    fs.share[std::size_t(n)] = 0.0;
+    if (c != kInterfaceToFluid && c != kInterfaceToGas) return;
+    int receivers = 0;
+    detail::for_each_neighbour(g, x, y, z, [&](index_t nb) { receivers += after[std::size_t(nb)]; });
+    if (receivers == 0) {
+      conv[std::size_t(n)] = kKeep;  // stays interface with its mass; nobody counted on it
+      return;
+    }
+    const double m = fs.mass[std::size_t(n)];
+    const double excess = c == kInterfaceToFluid ? m - cell_density_double(f, n) : m;
+    fs.share[std::size_t(n)] = excess / receivers;
+  });
+  // 5. Apply the new states and gather the shares; then the masses and fills of every cell.
+  ConversionCounts counts;
+  std::int64_t to_fluid = 0, to_gas = 0, from_gas = 0, from_fluid = 0;
+#pragma omp parallel for schedule(static) reduction(+ : to_fluid, to_gas, from_gas, from_fluid, kept) if (g.size() > 4096)
+  for (index_t n = 0; n < g.size(); ++n) {
+    const std::uint8_t c = conv[std::size_t(n)];
+    if (c == kInterfaceToFluid) flags[n] = kFluid, ++to_fluid;
+    if (c == kInterfaceToGas) flags[n] = kGas, ++to_gas;
+    if (c == kGasToInterface) flags[n] = kInterface, fs.mass[std::size_t(n)] = 0.0, ++from_gas;
+    if (c == kFluidToInterface) flags[n] = kInterface, ++from_fluid;
+    if (c == kKeep && (flags[n] & kInterface) && !after[std::size_t(n)]) ++kept;  // an undone emptying
+  }
+  counts.to_fluid = to_fluid, counts.to_gas = to_gas, counts.from_gas = from_gas, counts.from_fluid = from_fluid;
+  counts.kept_for_mass = kept;
+  detail::for_each_cell(g, [&](index_t n, int x, int y, int z) {
+    const std::uint8_t fl = flags[n], c = conv[std::size_t(n)];
+    if (!(fl & kLiquid)) {
+      fs.mass[std::size_t(n)] = 0.0, fs.fill[std::size_t(n)] = T(0);
+      return;
+    }
+    double gained = 0;
+    if (after[std::size_t(n)])
+      detail::for_each_neighbour(g, x, y, z, [&](index_t nb) { gained += fs.share[std::size_t(nb)]; });
+    if (fl & kFluid) {
+      f(n, 0) += T(gained);
+      fs.mass[std::size_t(n)] = cell_density_double(f, n);
+      fs.fill[std::size_t(n)] = T(1);
+    } else {
+      if (c == kFluidToInterface) fs.mass[std::size_t(n)] = cell_density_double(f, n);
+      fs.mass[std::size_t(n)] += gained;
+      const double phi = fs.mass[std::size_t(n)] / cell_density_double(f, n);
+      fs.fill[std::size_t(n)] = T(std::clamp(phi, 0.0, 1.0));
+    }
+  });
+  return counts;
+}
+
+}  // namespace lbm

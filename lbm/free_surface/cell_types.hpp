@@ -1,0 +1,46 @@
+/// \brief Free-surface cell states (Koerner et al., J. Stat. Phys. 121 (2005) 179; Thuerey, PhD
+/// thesis, Erlangen 2007) and the state that the free-surface sweeps share.
+///
+/// Fluid cells are full: their mass is their density. Interface cells carry a mass m and a fill
+/// level phi = m / rho, and close the liquid off from the gas: no fluid cell ever touches a gas
+/// cell. Gas cells are not updated: the air is void at the atmospheric reference density
+/// rho_G = rho_0 = 1, so the lattice pressure P = c_s^2 (rho - rho_0) goes to zero at the surface.
+/// Total mass = sum over fluid cells of rho + sum over interface cells of m; every sweep conserves
+/// it exactly (to round-off).
+#pragma once
+
+#include <cstdint>
+
+#include "lbm/core/aligned_buffer.hpp"
+#include "lbm/field/flag_field.hpp"
+
+namespace lbm {
+
+/// Conversions decided in one step (a byte per cell, cleared after the step).
+enum Conversion : std::uint8_t {
+  kKeep = 0,
+  kInterfaceToFluid = 1,  ///< filled: m > (1 + kappa) rho, or no gas neighbour left
+  kInterfaceToGas = 2,    ///< emptied: m < -kappa rho, or no liquid neighbour left
+  kGasToInterface = 3,    ///< a gas neighbour of a filled cell: refilled
+  kFluidToInterface = 4,  ///< a fluid neighbour of an emptied cell: joins the surface
+};
+
+template <class T>
+struct FreeSurfaceFields {
+  AlignedBuffer<double> mass;         ///< m of interface cells, rho of fluid cells, 0 elsewhere
+  AlignedBuffer<T> fill;              ///< phi: 1 fluid, m/rho interface (clamped to [0, 1]), 0 gas
+  AlignedBuffer<std::uint8_t> conv;   ///< Conversion of this step
+  AlignedBuffer<double> share;        ///< excess mass each converting cell gives to each receiver
+  AlignedBuffer<std::uint8_t> after;  ///< liquid after this step's conversions (the receivers)
+};
+
+struct FreeSurfaceParams {
+  double kappa = 1e-3;  ///< conversion hysteresis (Thuerey): fill must pass 1 + kappa or -kappa
+};
+
+/// Counts of the last step's conversions (diagnostics).
+struct ConversionCounts {
+  std::int64_t to_fluid = 0, to_gas = 0, from_gas = 0, from_fluid = 0, kept_for_mass = 0;
+};
+
+}  // namespace lbm

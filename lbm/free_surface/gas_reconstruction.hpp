@@ -1,0 +1,50 @@
+/// \brief Populations that stream into interface cells from the gas (Koerner et al. 2005, eq. 11):
+///   f_i(x) = f_i^eq(rho_G, u) + f_opp^eq(rho_G, u) - f*_opp(x),   rho_G = rho_0 = 1,
+/// with u the velocity of the interface cell x. This imposes the atmospheric pressure at the
+/// surface, so the granular pressure P = c_s^2 (rho - rho_0) vanishes there. Only the directions
+/// that come from gas are reconstructed (as FluidX3D does); they are written into the gas cell's
+/// slot that x pulls, which belongs to this link alone. No surface tension: grains have none (a
+/// curvature term -6 sigma kappa on rho_G would go here).
+#pragma once
+
+#include "lbm/collision/equilibrium.hpp"
+#include "lbm/field/flag_field.hpp"
+#include "lbm/field/pdf_field.hpp"
+#include "lbm/free_surface/cell_types.hpp"
+#include "lbm/lattice/d3q19.hpp"
+
+namespace lbm {
+
+/// `accel` is the body acceleration; the interface cell's force is fill-weighted as in the kernel.
+template <Real T>
+void reconstruct_from_gas(PdfField<T>& f, const FlagField& flags, const FreeSurfaceFields<T>& fs,
+                          const double accel[3]) {
+  using L = D3Q19;
+  const Grid& g = f.grid();
+#pragma omp parallel for collapse(2) schedule(static) if (g.size() > 4096)
+  for (int z = 0; z < g.nz; ++z)
+    for (int y = 0; y < g.ny; ++y)
+      for (int x = 0; x < g.nx; ++x) {
+        const index_t n = g.index(x, y, z);
+        if (!(flags[n] & kInterface)) continue;
+        T drho = 0, jx = 0, jy = 0, jz = 0;
+        for (int i = 0; i < L::Q; ++i) {
+          const T v = f(n, i);
+          drho += v, jx += T(L::c[i][0]) * v, jy += T(L::c[i][1]) * v, jz += T(L::c[i][2]) * v;
+        }
+        const T rho = T(1) + drho, half_w = T(0.5) * fs.fill[std::size_t(n)];
+        // Stored post-collision momentum is rho u + F/2 (F = fill rho a).
+        const T ux = jx / rho - half_w * T(accel[0]), uy = jy / rho - half_w * T(accel[1]),
+                uz = jz / rho - half_w * T(accel[2]);
+        const T usq = ux * ux + uy * uy + uz * uz;
+        for (int i = 1; i < L::Q; ++i) {
+          const index_t src = g.neighbour(x, y, z, -L::c[i][0], -L::c[i][1], -L::c[i][2]);
+          if (!(flags[src] & kGas)) continue;
+          const int o = L::opposite(i);
+          f(src, i) = equilibrium_shifted<T>(i, T(0), T(1), ux, uy, uz, usq) +
+                      equilibrium_shifted<T>(o, T(0), T(1), ux, uy, uz, usq) - f(n, o);
+        }
+      }
+}
+
+}  // namespace lbm

@@ -1,0 +1,179 @@
+/// \brief A liquid (or granular) phase under air as void: the single-phase lattice plus the
+/// free-surface sweeps. One time step, in order:
+///   1. boundary/wall_sweep           returning populations of the wall links of liquid cells
+///   2. free_surface/mass_exchange    interface masses from the post-collision populations
+///   3. free_surface/gas_reconstruction  populations that stream in from the gas (rho_G = rho_0)
+///   4. collision/stream_collide      fluid and interface cells (fill-weighted force, A -> B), swap
+///   5. free_surface/cell_conversion  conversions, refilling, excess mass
+/// Gas and wall cells are never collided. Mass = sum_fluid rho + sum_interface m is conserved to
+/// round-off; the wall's net mass of each step is taken back from the fluid cells.
+#pragma once
+
+#include <cmath>
+#include <functional>
+
+#include "lbm/boundary/link_list.hpp"
+#include "lbm/boundary/wall_sweep.hpp"
+#include "lbm/collision/collision_models.hpp"
+#include "lbm/collision/equilibrium.hpp"
+#include "lbm/collision/stream_collide.hpp"
+#include "lbm/free_surface/cell_conversion.hpp"
+#include "lbm/free_surface/cell_types.hpp"
+#include "lbm/free_surface/gas_reconstruction.hpp"
+#include "lbm/free_surface/mass_exchange.hpp"
+#include "lbm/solver/lattice_solver.hpp"
+
+namespace lbm {
+
+/// Initial state of a cell: fill level (1 liquid, 0 gas, between: interface), density, velocity.
+struct LiquidState {
+  double fill, rho, ux, uy, uz;
+};
+
+template <Real T, class Collision, class Rheology>
+class FreeSurfaceSolver {
+ public:
+  using L = D3Q19;
+
+  FreeSurfaceSolver(const SolverSetup& setup, Collision collision, Rheology rheology, FreeSurfaceParams fs = {})
+      : setup_(setup),
+        fs_params_(fs),
+        collision_(collision),
+        rheology_(rheology),
+        flags_(setup.grid),
+        a_(setup.grid),
+        b_(setup.grid) {
+    flag_walls(setup.walls, flags_);
+    links_ = build_links(setup.walls, flags_, setup.wall_scheme);
+    const std::size_t n = std::size_t(setup.grid.size());
+    fields_.mass = AlignedBuffer<double>(n, 0.0);
+    fields_.fill = AlignedBuffer<T>(n, T(0));
+    fields_.conv = AlignedBuffer<std::uint8_t>(n, 0);
+    fields_.share = AlignedBuffer<double>(n, 0.0);
+    fields_.after = AlignedBuffer<std::uint8_t>(n, 0);
+    if (setup.store_tau) tau_ = AlignedBuffer<T>(n, T(1));
+    if (setup.kernel.force_stress == ForceStress::kSteady) source_memory_ = AlignedBuffer<T>(n, T(0));
+  }
+
+  /// Sets the liquid: cells with fill >= 1 are fluid, 0 < fill < 1 interface (m = fill rho), 0 gas;
+  /// a fluid cell that touches gas is made interface, so the interface is closed.
+  void initialise(const std::function<LiquidState(int, int, int)>& state) {
+    const Grid& g = setup_.grid;
+    std::vector<LiquidState> st(std::size_t(g.size()));
+    for (index_t n = 0; n < g.size(); ++n) {
+      if (flags_.is_wall(n)) continue;
+      const auto [x, y, z] = g.coords(n);
+      st[std::size_t(n)] = state(x, y, z);
+      const double phi = st[std::size_t(n)].fill;
+      flags_[n] = phi >= 1.0 ? kFluid : (phi > 0.0 ? kInterface : kGas);
+    }
+    for (index_t n = 0; n < g.size(); ++n) {
+      if (!flags_.is_fluid(n)) continue;
+      const auto [x, y, z] = g.coords(n);
+      bool gas = false;
+      for (int i = 1; i < L::Q; ++i)
+        gas = gas || (flags_[g.neighbour(x, y, z, L::c[i][0], L::c[i][1], L::c[i][2])] & kGas);
+      if (gas) flags_[n] = kInterface;  // full interface cell
+    }
+    for (index_t n = 0; n < g.size(); ++n) {
+      const LiquidState& s = st[std::size_t(n)];
+      if (!flags_.is_liquid(n)) {
+        for (int i = 0; i < L::Q; ++i) a_(n, i) = T(0);
+        continue;
+      }
+      const double phi = flags_.is_fluid(n) ? 1.0 : std::min(1.0, s.fill);
+      const double w = flags_.is_fluid(n) ? 1.0 : phi;
+      const double ux = s.ux + 0.5 * w * setup_.kernel.ax, uy = s.uy + 0.5 * w * setup_.kernel.ay,
+                   uz = s.uz + 0.5 * w * setup_.kernel.az;
+      const double usq = ux * ux + uy * uy + uz * uz;
+      for (int i = 0; i < L::Q; ++i) a_(n, i) = T(equilibrium_shifted<double>(i, s.rho - 1.0, s.rho, ux, uy, uz, usq));
+      fields_.mass[std::size_t(n)] = phi * cell_density_double(a_, n);
+      fields_.fill[std::size_t(n)] = T(phi);
+    }
+  }
+
+  void step() {
+    const double accel[3] = {setup_.kernel.ax, setup_.kernel.ay, setup_.kernel.az};
+    const double wall_mass = apply_walls(links_, a_, wall_speed_, accel, imbalance_, &flags_);
+    exchange_mass(a_, flags_, fields_);
+    reconstruct_from_gas(a_, flags_, fields_, accel);
+    KernelParams params = setup_.kernel;
+    const index_t fluid = flags_.count(kFluid);
+    params.rest_shift = (setup_.conserve_mass && fluid > 0) ? wall_mass / double(fluid) : 0.0;
+    T* tau = tau_.size() ? tau_.data() : nullptr;
+    StepOutputs<T> out = outputs_;
+    if (tau) out.tau = tau;
+    T* memory = source_memory_.size() ? source_memory_.data() : nullptr;
+    clips_ = stream_collide_reference<T>(a_, b_, flags_, collision_, rheology_, params, tau, memory, out,
+                                         fields_.fill.data());
+    a_.swap(b_);
+    conversions_ = convert_cells(a_, flags_, fields_, fs_params_, accel);
+    ++steps_;
+  }
+  void run(long n) {
+    for (long k = 0; k < n; ++k) step();
+  }
+
+  /// Total mass: fluid cells' density plus interface cells' mass (kept in double).
+  double total_mass() const {
+    double sum = 0;
+    for (index_t n = 0; n < setup_.grid.size(); ++n)
+      if (flags_.is_liquid(n)) sum += fields_.mass[std::size_t(n)];
+    return sum;
+  }
+
+  Macro macro(index_t n) const {
+    double drho = 0, j[3] = {0, 0, 0};
+    for (int i = 0; i < L::Q; ++i) {
+      const double v = a_(n, i);
+      drho += v;
+      for (int d = 0; d < 3; ++d) j[d] += L::c[i][d] * v;
+    }
+    const double rho = 1.0 + drho, w = flags_.is_interface(n) ? double(fields_.fill[std::size_t(n)]) : 1.0;
+    const auto& kp = setup_.kernel;
+    return {rho, j[0] / rho - 0.5 * w * kp.ax, j[1] / rho - 0.5 * w * kp.ay, j[2] / rho - 0.5 * w * kp.az};
+  }
+  Macro macro(int x, int y, int z) const { return macro(setup_.grid.index(x, y, z)); }
+
+  const Grid& grid() const { return setup_.grid; }
+  const FlagField& flags() const { return flags_; }
+  const FreeSurfaceFields<T>& surface() const { return fields_; }
+  const PdfField<T>& populations() const { return a_; }
+  const ClipCounts& clips() const { return clips_; }
+  const ConversionCounts& conversions() const { return conversions_; }
+  long step_count() const { return steps_; }
+  void set_wall_speed(double s) { wall_speed_ = s; }
+  void set_outputs(const StepOutputs<T>& o) { outputs_ = o; }
+  const T* tau_field() const { return tau_.size() ? tau_.data() : nullptr; }
+  Rheology& rheology() { return rheology_; }
+
+  /// True if every liquid cell's populations and mass are finite.
+  bool all_finite() const {
+    for (index_t n = 0; n < setup_.grid.size(); ++n) {
+      if (!flags_.is_liquid(n)) continue;
+      if (!std::isfinite(fields_.mass[std::size_t(n)])) return false;
+      for (int i = 0; i < L::Q; ++i)
+        if (!std::isfinite(a_(n, i))) return false;
+    }
+    return true;
+  }
+
+ private:
+  SolverSetup setup_;
+  FreeSurfaceParams fs_params_;
+  Collision collision_;
+  Rheology rheology_;
+  FlagField flags_;
+  PdfField<T> a_, b_;
+  LinkList links_;
+  FreeSurfaceFields<T> fields_;
+  AlignedBuffer<T> tau_, source_memory_;
+  std::vector<double> imbalance_;
+  StepOutputs<T> outputs_{};
+  ClipCounts clips_{};
+  ConversionCounts conversions_{};
+  double wall_speed_ = 1.0;
+  long steps_ = 0;
+};
+
+}  // namespace lbm
