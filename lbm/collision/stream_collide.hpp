@@ -47,14 +47,25 @@ struct StepOutputs {
 /// that grows with tau and yields a plug at tau ~ 1e3 (docs/numerics.md). "steady" tracks the
 /// stored amount per cell, a_{n+1} = (1 - omega_n) a_n + (1 - omega_n / 2) with a_0 = 0, and
 /// subtracts a_n (F u + u F): exact where F u + u F changes slowly against the cell's relaxation.
-enum class ForceStress { kAccelerating, kSteady };
+///
+/// "first_moment" drops the second-moment (even) part of Guo's source altogether and keeps its
+/// first moment and the half-force velocity shift. Then nothing is stored: where the force is
+/// balanced (hydrostatic bed, steady flow) Pi^neq is the viscous stress exactly, both for the
+/// rheology and for the momentum flux; the price is an error -tau (F u + u F) where the force
+/// accelerates the fluid freely, which matters only at large tau (a free-falling grain has
+/// tau ~ tau_min). The "steady" correction only hides the stored part from the rheology: the
+/// populations still carry it as a momentum flux ~ tau (F u + u F), which in a Bagnold layer kept a
+/// spurious plug under the surface (docs/numerics.md).
+enum class ForceStress { kAccelerating, kSteady, kFirstMoment };
 
-inline const char* to_string(ForceStress f) { return f == ForceStress::kSteady ? "steady" : "accelerating"; }
+inline const char* to_string(ForceStress f) {
+  return f == ForceStress::kSteady ? "steady" : (f == ForceStress::kFirstMoment ? "first_moment" : "accelerating");
+}
 
 struct KernelParams {
   double ax = 0, ay = 0, az = 0;  ///< body acceleration (lattice units); force density F = rho a
   RelaxationBounds bounds{};
-  ForceStress force_stress = ForceStress::kSteady;  ///< needs a per-cell source memory (see the kernel)
+  ForceStress force_stress = ForceStress::kFirstMoment;  ///< kSteady needs a per-cell source memory
   double rest_shift = 0;  ///< taken from every fluid cell's rest population before the collision (mass correction)
   double interface_tau_min = 0;  ///< floor of tau in interface cells (the free surface), if above tau_min
 };
@@ -63,11 +74,12 @@ struct KernelParams {
 /// before writing it). `source_memory` (a_n of ForceStress::kSteady, read and updated in place)
 /// may be null, and then the accelerating correction is used. `fill` (may be null) weights the body
 /// force of interface cells by their fill level (waLBerla's force weighting): F = fill rho a.
+/// `overburden` (may be null) floors the pressure of interface cells (free_surface/gas_reconstruction).
 template <Real T, class Collision, class Rheology>
 ClipCounts stream_collide_reference(const PdfField<T>& src, PdfField<T>& dst, const FlagField& flags,
                                     const Collision& collision, const Rheology& rheology, const KernelParams& p,
                                     const T* tau_prev, T* source_memory, const StepOutputs<T>& out,
-                                    const T* fill = nullptr) {
+                                    const T* fill = nullptr, const T* overburden = nullptr) {
   using L = D3Q19;
   const Grid& g = src.grid();
   const T ax = T(p.ax), ay = T(p.ay), az = T(p.az);
@@ -75,6 +87,8 @@ ClipCounts stream_collide_reference(const PdfField<T>& src, PdfField<T>& dst, co
   const T cs2 = T(L::cs2);
   const T rest_shift = T(p.rest_shift);
   const T tau_min_interface = T(p.interface_tau_min);
+  const bool second_moment = p.force_stress != ForceStress::kFirstMoment;
+  const T even_source = second_moment ? T(1) : T(0);
   const bool memory = p.force_stress == ForceStress::kSteady && source_memory;
   std::int64_t at_min = 0, at_max = 0, unyielded = 0, updated = 0;
 
@@ -118,7 +132,7 @@ ClipCounts stream_collide_reference(const PdfField<T>& src, PdfField<T>& dst, co
 
         // Force-corrected non-equilibrium second moment (the shift's w_i c c sums to c_s^2 I):
         // Pi^neq - c (F u + u F) with c = -1/2 (accelerating) or the stored amount a_n (steady).
-        const T c = memory ? source_memory[n] : T(-0.5);
+        const T c = memory ? source_memory[n] : (second_moment ? T(-0.5) : T(0));
         pxx += -drho * cs2 - rho * ux * ux - T(2) * c * fx * ux;
         pyy += -drho * cs2 - rho * uy * uy - T(2) * c * fy * uy;
         pzz += -drho * cs2 - rho * uz * uz - T(2) * c * fz * uz;
@@ -129,7 +143,8 @@ ClipCounts stream_collide_reference(const PdfField<T>& src, PdfField<T>& dst, co
         const T dxx = pxx - tr, dyy = pyy - tr, dzz = pzz - tr;
         const T Q = std::sqrt(T(2) * (dxx * dxx + dyy * dyy + dzz * dzz + T(2) * (pxy * pxy + pxz * pxz + pyz * pyz)));
         const T P_raw = cs2 * drho;
-        const CellStress<T> cell{Q, rho, std::max(P_raw, p_min)};
+        const T p_floor = (interface && overburden) ? std::max(p_min, overburden[n]) : p_min;
+        const CellStress<T> cell{Q, rho, std::max(P_raw, p_floor)};
 
         T tau = rheology.tau(n, cell, tau_prev ? tau_prev[n] : T(0));
         ++updated;
@@ -155,7 +170,7 @@ ClipCounts stream_collide_reference(const PdfField<T>& src, PdfField<T>& dst, co
           const T fp = T(0.5) * (f[i] + f[ib]), fm = T(0.5) * (f[i] - f[ib]);
           const T ep = T(0.5) * (geq_i + geq_b), em = T(0.5) * (geq_i - geq_b);
           const GuoTerms<T> F = guo_terms<T>(i, ux, uy, uz, fx, fy, fz);  // F(ib) = (even, -odd)
-          const T dp = -wp * (fp - ep) + kp * F.even;
+          const T dp = -wp * (fp - ep) + even_source * kp * F.even;
           const T dm = -wm * (fm - em) + km * F.odd;
           const T out_i = f[i] + dp + dm, out_b = f[ib] + dp - dm;
           dst(n, i) = out_i;

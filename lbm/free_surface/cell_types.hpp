@@ -32,6 +32,7 @@ struct FreeSurfaceFields {
   AlignedBuffer<std::uint8_t> conv;   ///< Conversion of this step
   AlignedBuffer<double> share;        ///< excess mass each converting cell gives to each receiver
   AlignedBuffer<std::uint8_t> after;  ///< liquid after this step's conversions (the receivers)
+  AlignedBuffer<T> overburden;        ///< granular pressure floor of interface cells, rho g_n phi / 2
 };
 
 struct FreeSurfaceParams {

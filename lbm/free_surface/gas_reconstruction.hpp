@@ -5,7 +5,17 @@
 /// that come from gas are reconstructed (as FluidX3D does); they are written into the gas cell's
 /// slot that x pulls, which belongs to this link alone. No surface tension: grains have none (a
 /// curvature term -6 sigma kappa on rho_G would go here).
+///
+/// The same pass sets the overburden pressure of each interface cell, rho g_n phi / 2: its grains
+/// lie on average phi/2 below the surface, with g_n the component of gravity along the surface
+/// normal n = -grad(phi)/|grad(phi)| (D3Q19-weighted differences of the fill). The lattice pressure
+/// of an interface cell is ~0 (the gas imposes rho_0), so without this floor its frictional strength
+/// mu P vanishes and on a steep incline (26 deg with the team parameters) the surface cell slides
+/// off: the stress on it, about the mean of its own and its lower neighbour's, can then carry only
+/// half its weight. With the floor the capacity is the continuum one, tan(theta) < mu_m.
 #pragma once
+
+#include <cmath>
 
 #include "lbm/collision/equilibrium.hpp"
 #include "lbm/field/flag_field.hpp"
@@ -17,8 +27,7 @@ namespace lbm {
 
 /// `accel` is the body acceleration; the interface cell's force is fill-weighted as in the kernel.
 template <Real T>
-void reconstruct_from_gas(PdfField<T>& f, const FlagField& flags, const FreeSurfaceFields<T>& fs,
-                          const double accel[3]) {
+void reconstruct_from_gas(PdfField<T>& f, const FlagField& flags, FreeSurfaceFields<T>& fs, const double accel[3]) {
   using L = D3Q19;
   const Grid& g = f.grid();
 #pragma omp parallel for collapse(2) schedule(static) if (g.size() > 4096)
@@ -37,6 +46,15 @@ void reconstruct_from_gas(PdfField<T>& f, const FlagField& flags, const FreeSurf
         const T ux = jx / rho - half_w * T(accel[0]), uy = jy / rho - half_w * T(accel[1]),
                 uz = jz / rho - half_w * T(accel[2]);
         const T usq = ux * ux + uy * uy + uz * uz;
+        double grad[3] = {0, 0, 0};
+        for (int i = 1; i < L::Q; ++i) {
+          const index_t nb = g.neighbour(x, y, z, L::c[i][0], L::c[i][1], L::c[i][2]);
+          const double phi = (flags[nb] & kWall) ? double(fs.fill[std::size_t(n)]) : double(fs.fill[std::size_t(nb)]);
+          for (int d = 0; d < 3; ++d) grad[d] += 3.0 * L::w[i] * L::c[i][d] * phi;
+        }
+        const double gn = std::sqrt(grad[0] * grad[0] + grad[1] * grad[1] + grad[2] * grad[2]);
+        const double a_n = gn > 0 ? std::abs(accel[0] * grad[0] + accel[1] * grad[1] + accel[2] * grad[2]) / gn : 0.0;
+        fs.overburden[std::size_t(n)] = T(0.5 * double(rho) * a_n * double(fs.fill[std::size_t(n)]));
         for (int i = 1; i < L::Q; ++i) {
           const index_t src = g.neighbour(x, y, z, -L::c[i][0], -L::c[i][1], -L::c[i][2]);
           if (!(flags[src] & kGas)) continue;

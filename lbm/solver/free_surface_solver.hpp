@@ -51,6 +51,7 @@ class FreeSurfaceSolver {
     fields_.conv = AlignedBuffer<std::uint8_t>(n, 0);
     fields_.share = AlignedBuffer<double>(n, 0.0);
     fields_.after = AlignedBuffer<std::uint8_t>(n, 0);
+    fields_.overburden = AlignedBuffer<T>(n, T(0));
     if (setup.store_tau) tau_ = AlignedBuffer<T>(n, T(1));
     if (setup.kernel.force_stress == ForceStress::kSteady) source_memory_ = AlignedBuffer<T>(n, T(0));
   }
@@ -105,7 +106,7 @@ class FreeSurfaceSolver {
     if (tau) out.tau = tau;
     T* memory = source_memory_.size() ? source_memory_.data() : nullptr;
     clips_ = stream_collide_reference<T>(a_, b_, flags_, collision_, rheology_, params, tau, memory, out,
-                                         fields_.fill.data());
+                                         fields_.fill.data(), fields_.overburden.data());
     a_.swap(b_);
     conversions_ = convert_cells(a_, flags_, fields_, fs_params_, accel);
     ++steps_;

@@ -25,7 +25,7 @@ struct BinghamResult {
 };
 
 BinghamResult run_bingham(double ratio, TauSolve solve = TauSolve::kExact,
-                          ForceStress force_stress = ForceStress::kSteady) {
+                          ForceStress force_stress = ForceStress::kFirstMoment) {
   const double h = 0.5 * kH, y0 = 0.5 * h, up = 0.01;
   const double G = 2 * kNuP * up / ((h - y0) * (h - y0));
   Bingham b;
@@ -88,20 +88,25 @@ TEST(Bingham, PlugWidthAndVelocityConvergeWithNuMax) {
   }
 }
 
-TEST(Bingham, SteadyForceCorrectionKeepsThePlugAtTheCap) {
-  // With the accelerating (Guo/Krueger) correction the stored source (tau - 1/2)(F u + u F) is a
-  // false normal stress ~ 2 tau G u in the plug: at nu_max/nu_p = 1e4 it exceeds tau_y and yields
-  // the whole plug. The steady correction removes it; the plug is then held at nu_max.
+TEST(Bingham, ForceCorrectionsKeepThePlugAtTheCap) {
+  // With the full Guo source and the accelerating (Guo/Krueger) correction, the stored source
+  // (tau - 1/2)(F u + u F) is a false normal stress ~ 2 tau G u in the plug: at nu_max/nu_p = 1e4
+  // it exceeds tau_y and yields the whole plug. The steady correction hides it from the rheology;
+  // first-moment forcing (the default) does not store it at all. Either way the plug is held at nu_max.
+  const BinghamResult first = run_bingham(1e4, TauSolve::kExact, ForceStress::kFirstMoment);
   const BinghamResult steady = run_bingham(1e4, TauSolve::kExact, ForceStress::kSteady);
   const BinghamResult accel = run_bingham(1e4, TauSolve::kExact, ForceStress::kAccelerating);
   std::printf(
-      "Bingham 1e4: half-width of the cells at nu_max: steady correction %.1f, accelerating %.1f (yield %.1f)\n",
-      steady.capped_half_width, accel.capped_half_width, steady.ref.plug_half_width());
-  EXPECT_GE(steady.capped_half_width, steady.ref.plug_half_width() - 1.0)
-      << "steady force correction: cells at nu_max span a half-width " << steady.capped_half_width
-      << ", expected the plug half-width " << steady.ref.plug_half_width() << " within one cell";
-  EXPECT_LT(std::abs(steady.plug_velocity / steady.ref.plug_velocity() - 1), 0.02);
-  EXPECT_LT(std::abs(accel.plug_velocity / accel.ref.plug_velocity() - 1), 0.02);
+      "Bingham 1e4: half-width of the cells at nu_max: first-moment forcing %.1f, steady correction %.1f, "
+      "accelerating %.1f (yield %.1f)\n",
+      first.capped_half_width, steady.capped_half_width, accel.capped_half_width, steady.ref.plug_half_width());
+  for (const BinghamResult* r : {&first, &steady}) {
+    EXPECT_GE(r->capped_half_width, r->ref.plug_half_width() - 1.0)
+        << "cells at nu_max span a half-width " << r->capped_half_width << ", expected the plug half-width "
+        << r->ref.plug_half_width() << " within one cell";
+  }
+  for (const BinghamResult* r : {&first, &steady, &accel})
+    EXPECT_LT(std::abs(r->plug_velocity / r->ref.plug_velocity() - 1), 0.02);
 }
 
 TEST(Bingham, LaggedTauReachesTheSameSteadyState) {
