@@ -20,6 +20,7 @@
 
 #include "lbm/boundary/wall_sweep.hpp"
 #include "lbm/collision/equilibrium.hpp"
+#include "lbm/field/cell_loops.hpp"
 #include "lbm/field/flag_field.hpp"
 #include "lbm/field/pdf_field.hpp"
 #include "lbm/free_surface/cell_types.hpp"
@@ -28,19 +29,6 @@
 namespace lbm {
 
 namespace detail {
-
-template <class Fn>
-void for_each_cell(const Grid& g, Fn&& fn) {
-#pragma omp parallel for collapse(2) schedule(static) if (g.size() > 4096)
-  for (int z = 0; z < g.nz; ++z)
-    for (int y = 0; y < g.ny; ++y)
-      for (int x = 0; x < g.nx; ++x) fn(g.index(x, y, z), x, y, z);
-}
-
-template <class Fn>
-void for_each_neighbour(const Grid& g, int x, int y, int z, Fn&& fn) {
-  for (int i = 1; i < D3Q19::Q; ++i) fn(g.neighbour(x, y, z, D3Q19::c[i][0], D3Q19::c[i][1], D3Q19::c[i][2]));
-}
 
 /// Velocity of a liquid cell from its stored post-collision populations (force fill-weighted).
 template <Real T>
@@ -63,11 +51,11 @@ ConversionCounts convert_cells(PdfField<T>& f, FlagField& flags, FreeSurfaceFiel
   const T kappa = T(params.kappa);
 
   // 1. Mark interface cells.
-  detail::for_each_cell(g, [&](index_t n, int x, int y, int z) {
+  for_each_cell(g, [&](index_t n, int x, int y, int z) {
     conv[std::size_t(n)] = kKeep;
     if (!(flags[n] & kInterface)) return;
     bool gas = false, liquid = false;
-    detail::for_each_neighbour(g, x, y, z, [&](index_t nb) {
+    for_each_neighbour(g, x, y, z, [&](int, index_t nb) {
       gas = gas || (flags[nb] & kGas);
       liquid = liquid || (flags[nb] & kLiquid);
     });
@@ -80,32 +68,32 @@ ConversionCounts convert_cells(PdfField<T>& f, FlagField& flags, FreeSurfaceFiel
   // 2a. Gas next to a filling cell becomes interface; an emptying cell next to a filling one stays.
   //     Written into the high bits so the pass reads only the marks of pass 1.
   constexpr std::uint8_t kNew = 0x10;
-  detail::for_each_cell(g, [&](index_t n, int x, int y, int z) {
+  for_each_cell(g, [&](index_t n, int x, int y, int z) {
     const std::uint8_t fl = flags[n], c = conv[std::size_t(n)];
     if (!(fl & kGas) && c != kInterfaceToGas) return;
     bool filling = false;
-    detail::for_each_neighbour(
-        g, x, y, z, [&](index_t nb) { filling = filling || (conv[std::size_t(nb)] & 0x0f) == kInterfaceToFluid; });
+    for_each_neighbour(
+        g, x, y, z, [&](int, index_t nb) { filling = filling || (conv[std::size_t(nb)] & 0x0f) == kInterfaceToFluid; });
     if (!filling) return;
     conv[std::size_t(n)] = std::uint8_t(kNew | ((fl & kGas) ? kGasToInterface : kKeep));
   });
-  detail::for_each_cell(g, [&](index_t n, int, int, int) {
+  for_each_cell(g, [&](index_t n, int, int, int) {
     if (conv[std::size_t(n)] & kNew) conv[std::size_t(n)] &= 0x0f;
   });
   // 2b. Fluid next to an emptying cell becomes interface.
-  detail::for_each_cell(g, [&](index_t n, int x, int y, int z) {
+  for_each_cell(g, [&](index_t n, int x, int y, int z) {
     if (!(flags[n] & kFluid)) return;
     bool emptying = false;
-    detail::for_each_neighbour(g, x, y, z,
-                               [&](index_t nb) { emptying = emptying || conv[std::size_t(nb)] == kInterfaceToGas; });
+    for_each_neighbour(g, x, y, z,
+                       [&](int, index_t nb) { emptying = emptying || conv[std::size_t(nb)] == kInterfaceToGas; });
     if (emptying) conv[std::size_t(n)] = kFluidToInterface;
   });
   // 3. Refill: equilibrium of the neighbours' mean rho and u, plus their mean non-equilibrium part.
-  detail::for_each_cell(g, [&](index_t n, int x, int y, int z) {
+  for_each_cell(g, [&](index_t n, int x, int y, int z) {
     if (conv[std::size_t(n)] != kGasToInterface) return;
     double rho_sum = 0, u_sum[3] = {0, 0, 0}, neq[L::Q] = {};
     int count = 0;
-    detail::for_each_neighbour(g, x, y, z, [&](index_t nb) {
+    for_each_neighbour(g, x, y, z, [&](int, index_t nb) {
       if (!(flags[nb] & kLiquid) || conv[std::size_t(nb)] == kInterfaceToGas) return;
       const T rho = cell_density(f, nb);
       T u[3];
@@ -125,18 +113,18 @@ ConversionCounts convert_cells(PdfField<T>& f, FlagField& flags, FreeSurfaceFiel
   //    to put its excess and does not convert. Receivers are counted and gathered with this same
   //    predicate, evaluated once before anything changes, so every share lands exactly once.
   auto& after = fs.after;
-  detail::for_each_cell(g, [&](index_t n, int, int, int) {
+  for_each_cell(g, [&](index_t n, int, int, int) {
     const std::uint8_t fl = flags[n], c = conv[std::size_t(n)];
     after[std::size_t(n)] =
         (fl & kFluid) || ((fl & kInterface) && c != kInterfaceToGas) || ((fl & kGas) && c == kGasToInterface);
   });
   std::int64_t kept = 0;
-  detail::for_each_cell(g, [&](index_t n, int x, int y, int z) {
+  for_each_cell(g, [&](index_t n, int x, int y, int z) {
     const std::uint8_t c = conv[std::size_t(n)];
     fs.share[std::size_t(n)] = 0.0;
     if (c != kInterfaceToFluid && c != kInterfaceToGas) return;
     int receivers = 0;
-    detail::for_each_neighbour(g, x, y, z, [&](index_t nb) { receivers += after[std::size_t(nb)]; });
+    for_each_neighbour(g, x, y, z, [&](int, index_t nb) { receivers += after[std::size_t(nb)]; });
     if (receivers == 0) {
       conv[std::size_t(n)] = kKeep;  // stays interface with its mass; nobody counted on it
       return;
@@ -159,7 +147,7 @@ ConversionCounts convert_cells(PdfField<T>& f, FlagField& flags, FreeSurfaceFiel
   }
   counts.to_fluid = to_fluid, counts.to_gas = to_gas, counts.from_gas = from_gas, counts.from_fluid = from_fluid;
   counts.kept_for_mass = kept;
-  detail::for_each_cell(g, [&](index_t n, int x, int y, int z) {
+  for_each_cell(g, [&](index_t n, int x, int y, int z) {
     const std::uint8_t fl = flags[n], c = conv[std::size_t(n)];
     if (!(fl & kLiquid)) {
       fs.mass[std::size_t(n)] = 0.0, fs.fill[std::size_t(n)] = T(0);
@@ -167,7 +155,7 @@ ConversionCounts convert_cells(PdfField<T>& f, FlagField& flags, FreeSurfaceFiel
     }
     double gained = 0;
     if (after[std::size_t(n)])
-      detail::for_each_neighbour(g, x, y, z, [&](index_t nb) { gained += fs.share[std::size_t(nb)]; });
+      for_each_neighbour(g, x, y, z, [&](int, index_t nb) { gained += fs.share[std::size_t(nb)]; });
     if (fl & kFluid) {
       f(n, 0) += T(gained);
       fs.mass[std::size_t(n)] = cell_density_double(f, n);

@@ -18,6 +18,7 @@
 #include <cmath>
 
 #include "lbm/collision/equilibrium.hpp"
+#include "lbm/field/cell_loops.hpp"
 #include "lbm/field/flag_field.hpp"
 #include "lbm/field/pdf_field.hpp"
 #include "lbm/free_surface/cell_types.hpp"
@@ -30,39 +31,35 @@ template <Real T>
 void reconstruct_from_gas(PdfField<T>& f, const FlagField& flags, FreeSurfaceFields<T>& fs, const double accel[3]) {
   using L = D3Q19;
   const Grid& g = f.grid();
-#pragma omp parallel for collapse(2) schedule(static) if (g.size() > 4096)
-  for (int z = 0; z < g.nz; ++z)
-    for (int y = 0; y < g.ny; ++y)
-      for (int x = 0; x < g.nx; ++x) {
-        const index_t n = g.index(x, y, z);
-        if (!(flags[n] & kInterface)) continue;
-        T drho = 0, jx = 0, jy = 0, jz = 0;
-        for (int i = 0; i < L::Q; ++i) {
-          const T v = f(n, i);
-          drho += v, jx += T(L::c[i][0]) * v, jy += T(L::c[i][1]) * v, jz += T(L::c[i][2]) * v;
-        }
-        const T rho = T(1) + drho, half_w = T(0.5) * fs.fill[std::size_t(n)];
-        // Stored post-collision momentum is rho u + F/2 (F = fill rho a).
-        const T ux = jx / rho - half_w * T(accel[0]), uy = jy / rho - half_w * T(accel[1]),
-                uz = jz / rho - half_w * T(accel[2]);
-        const T usq = ux * ux + uy * uy + uz * uz;
-        double grad[3] = {0, 0, 0};
-        for (int i = 1; i < L::Q; ++i) {
-          const index_t nb = g.neighbour(x, y, z, L::c[i][0], L::c[i][1], L::c[i][2]);
-          const double phi = (flags[nb] & kWall) ? double(fs.fill[std::size_t(n)]) : double(fs.fill[std::size_t(nb)]);
-          for (int d = 0; d < 3; ++d) grad[d] += 3.0 * L::w[i] * L::c[i][d] * phi;
-        }
-        const double gn = std::sqrt(grad[0] * grad[0] + grad[1] * grad[1] + grad[2] * grad[2]);
-        const double a_n = gn > 0 ? std::abs(accel[0] * grad[0] + accel[1] * grad[1] + accel[2] * grad[2]) / gn : 0.0;
-        fs.overburden[std::size_t(n)] = T(0.5 * double(rho) * a_n * double(fs.fill[std::size_t(n)]));
-        for (int i = 1; i < L::Q; ++i) {
-          const index_t src = g.neighbour(x, y, z, -L::c[i][0], -L::c[i][1], -L::c[i][2]);
-          if (!(flags[src] & kGas)) continue;
-          const int o = L::opposite(i);
-          f(src, i) = equilibrium_shifted<T>(i, T(0), T(1), ux, uy, uz, usq) +
-                      equilibrium_shifted<T>(o, T(0), T(1), ux, uy, uz, usq) - f(n, o);
-        }
-      }
+  for_each_cell(g, [&](index_t n, int x, int y, int z) {
+    if (!(flags[n] & kInterface)) return;
+    T drho = 0, jx = 0, jy = 0, jz = 0;
+    for (int i = 0; i < L::Q; ++i) {
+      const T v = f(n, i);
+      drho += v, jx += T(L::c[i][0]) * v, jy += T(L::c[i][1]) * v, jz += T(L::c[i][2]) * v;
+    }
+    const T rho = T(1) + drho, half_w = T(0.5) * fs.fill[std::size_t(n)];
+    // Stored post-collision momentum is rho u + F/2 (F = fill rho a).
+    const T ux = jx / rho - half_w * T(accel[0]), uy = jy / rho - half_w * T(accel[1]),
+            uz = jz / rho - half_w * T(accel[2]);
+    const T usq = ux * ux + uy * uy + uz * uz;
+    double grad[3] = {0, 0, 0};
+    for (int i = 1; i < L::Q; ++i) {
+      const index_t nb = g.neighbour(x, y, z, L::c[i][0], L::c[i][1], L::c[i][2]);
+      const double phi = (flags[nb] & kWall) ? double(fs.fill[std::size_t(n)]) : double(fs.fill[std::size_t(nb)]);
+      for (int d = 0; d < 3; ++d) grad[d] += 3.0 * L::w[i] * L::c[i][d] * phi;
+    }
+    const double gn = std::sqrt(grad[0] * grad[0] + grad[1] * grad[1] + grad[2] * grad[2]);
+    const double a_n = gn > 0 ? std::abs(accel[0] * grad[0] + accel[1] * grad[1] + accel[2] * grad[2]) / gn : 0.0;
+    fs.overburden[std::size_t(n)] = T(0.5 * double(rho) * a_n * double(fs.fill[std::size_t(n)]));
+    for (int i = 1; i < L::Q; ++i) {
+      const index_t src = g.neighbour(x, y, z, -L::c[i][0], -L::c[i][1], -L::c[i][2]);
+      if (!(flags[src] & kGas)) continue;
+      const int o = L::opposite(i);
+      f(src, i) = equilibrium_shifted<T>(i, T(0), T(1), ux, uy, uz, usq) +
+                  equilibrium_shifted<T>(o, T(0), T(1), ux, uy, uz, usq) - f(n, o);
+    }
+  });
 }
 
 }  // namespace lbm

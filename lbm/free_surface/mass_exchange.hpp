@@ -12,6 +12,7 @@
 
 #include <cstddef>
 
+#include "lbm/field/cell_loops.hpp"
 #include "lbm/field/flag_field.hpp"
 #include "lbm/field/pdf_field.hpp"
 #include "lbm/free_surface/cell_types.hpp"
@@ -22,24 +23,18 @@ namespace lbm {
 template <Real T>
 void exchange_mass(const PdfField<T>& f, const FlagField& flags, FreeSurfaceFields<T>& fs) {
   using L = D3Q19;
-  const Grid& g = f.grid();
-#pragma omp parallel for collapse(2) schedule(static) if (g.size() > 4096)
-  for (int z = 0; z < g.nz; ++z)
-    for (int y = 0; y < g.ny; ++y)
-      for (int x = 0; x < g.nx; ++x) {
-        const index_t n = g.index(x, y, z);
-        if (!(flags[n] & kInterface)) continue;
-        double dm = 0;
-        const double phi = fs.fill[std::size_t(n)];
-        for (int i = 1; i < L::Q; ++i) {
-          const index_t nb = g.neighbour(x, y, z, L::c[i][0], L::c[i][1], L::c[i][2]);
-          const std::uint8_t fl = flags[nb];
-          if (!(fl & kLiquid)) continue;
-          const double flux = double(f(nb, L::opposite(i))) - double(f(n, i));
-          dm += (fl & kFluid) ? flux : 0.5 * (phi + double(fs.fill[std::size_t(nb)])) * flux;
-        }
-        fs.mass[std::size_t(n)] += dm;
-      }
+  for_each_cell(f.grid(), [&](index_t n, int x, int y, int z) {
+    if (!(flags[n] & kInterface)) return;
+    double dm = 0;
+    const double phi = fs.fill[std::size_t(n)];
+    for_each_neighbour(f.grid(), x, y, z, [&](int i, index_t nb) {
+      const std::uint8_t fl = flags[nb];
+      if (!(fl & kLiquid)) return;
+      const double flux = double(f(nb, L::opposite(i))) - double(f(n, i));
+      dm += (fl & kFluid) ? flux : 0.5 * (phi + double(fs.fill[std::size_t(nb)])) * flux;
+    });
+    fs.mass[std::size_t(n)] += dm;
+  });
 }
 
 }  // namespace lbm

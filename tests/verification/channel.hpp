@@ -3,6 +3,7 @@
 /// and its walls half-way, at y = 1/2 and y = h_cells + 1/2; y_c is the centre line.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -20,6 +21,9 @@ inline SolverSetup channel_setup(int h_cells, double u_bottom = 0.0, double u_to
   s.wall_scheme = WallScheme::kHalfWay;
   return s;
 }
+
+/// Fill of the cell centred at y under a flat surface at height ys: its share of [y - 1/2, y + 1/2].
+inline double fill_below(double y, double ys) { return std::clamp(ys - (y - 0.5), 0.0, 1.0); }
 
 /// Distance of cell centre y from the channel centre line.
 inline double channel_y(int y, int h_cells) { return y - 0.5 * (h_cells + 1); }

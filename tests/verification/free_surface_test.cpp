@@ -1,5 +1,5 @@
-// Free-surface model (issue: grains under air as void): a resting pool keeps hydrostatic balance;
-// mass is conserved to round-off in a sloshing tank and in a rotating half-filled drum.
+// Free-surface model (issue: grains under air as void): mass is conserved to round-off over 1e5
+// steps in a sloshing tank and in a rotating half-filled drum.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,51 +8,11 @@
 
 #include "lbm/rheology/newtonian.hpp"
 #include "lbm/solver/free_surface_solver.hpp"
+#include "verification/channel.hpp"
 #include "verification/cylinder.hpp"
 
 namespace lbm {
 namespace {
-
-/// Fill of the cell centred at y under a flat surface at height ys: its share of [y - 1/2, y + 1/2].
-double fill_below(double y, double ys) { return std::clamp(ys - (y - 0.5), 0.0, 1.0); }
-
-template <Real T>
-void resting_pool(double u_bound, double p_tol) {
-  const double g = 1e-4, ys = 32.8;  // wall at y = 1/2: depth 32.3
-  SolverSetup setup;
-  setup.grid = {4, 40, 1};
-  setup.walls = {plane_wall(Vec3(0, 0.5, 0), Vec3(0, 1, 0)), plane_wall(Vec3(0, 38.5, 0), Vec3(0, -1, 0))};
-  setup.wall_scheme = WallScheme::kHalfWay;
-  setup.kernel.ay = -g;
-  setup.kernel.bounds = {0.5 + 1e-6, 1e6, 1e-12};
-  FreeSurfaceSolver<T, TRT, Newtonian> s(setup, TRT{}, Newtonian{0.1});
-  s.initialise([&](int, int y, int) {
-    return LiquidState{fill_below(y, ys), std::exp(3 * g * std::max(0.0, ys - y)), 0, 0, 0};
-  });
-  const double m0 = s.total_mass();
-  s.run(10000);
-  double umax = 0, pdev = 0;
-  const double p_bottom = g * (ys - 1.0);
-  for (int y = 1; y < 40; ++y)
-    for (int x = 0; x < 4; ++x) {
-      const index_t n = s.grid().index(x, y, 0);
-      if (!s.flags().is_liquid(n)) continue;
-      const Macro m = s.macro(n);
-      umax = std::max(umax, std::hypot(m.ux, m.uy));
-      if (s.flags().is_fluid(n)) pdev = std::max(pdev, std::abs((m.rho - 1) / 3 - m.rho * g * (ys - y)) / p_bottom);
-    }
-  const double drift = std::abs(s.total_mass() - m0) / m0;
-  std::printf(
-      "%s resting pool, 1e4 steps: max |u| %.3e (bound %.0e), max |P - rho g (h - y)| / P_bottom %.3e, mass drift "
-      "%.2e\n",
-      precision_name<T>(), umax, u_bound, pdev, drift);
-  EXPECT_LT(umax, u_bound) << "resting pool: max |u| " << umax << ", bound " << u_bound;
-  EXPECT_LT(pdev, p_tol) << "resting pool: pressure off the hydrostatic line by " << pdev
-                         << " of the bottom pressure, bound " << p_tol;
-}
-
-TEST(FreeSurface, RestingPoolDouble) { resting_pool<double>(1e-6, 0.01); }
-TEST(FreeSurface, RestingPoolFloat) { resting_pool<float>(1e-6, 0.01); }
 
 template <Real T>
 double sloshing_tank_drift(long steps) {
@@ -64,7 +24,9 @@ double sloshing_tank_drift(long steps) {
   setup.kernel.ay = -1e-4;
   setup.kernel.bounds = {0.5 + 1e-6, 1e6, 1e-12};
   FreeSurfaceSolver<T, TRT, Newtonian> s(setup, TRT{}, Newtonian{0.02});
-  s.initialise([&](int x, int y, int) { return LiquidState{fill_below(y, 12.0 + 0.4 * (x - 16.5)), 1.0, 0, 0, 0}; });
+  s.initialise([&](int x, int y, int) {
+    return LiquidState{testing::fill_below(y, 12.0 + 0.4 * (x - 16.5)), 1.0, 0, 0, 0};
+  });
   const double m0 = s.total_mass();
   long conversions = 0;
   for (long k = 0; k < steps; ++k) {
@@ -89,7 +51,7 @@ double rotating_half_drum_drift(long steps) {
   setup.kernel.ay = -1e-4;
   setup.kernel.bounds = {0.5 + 1e-6, 1e6, 1e-12};
   FreeSurfaceSolver<T, TRT, Newtonian> s(setup, TRT{}, Newtonian{0.05});
-  s.initialise([&](int, int y, int) { return LiquidState{fill_below(y, c.y()), 1.0, 0, 0, 0}; });
+  s.initialise([&](int, int y, int) { return LiquidState{testing::fill_below(y, c.y()), 1.0, 0, 0, 0}; });
   const double m0 = s.total_mass();
   s.run(steps);
   EXPECT_TRUE(s.all_finite());

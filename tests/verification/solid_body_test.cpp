@@ -39,14 +39,11 @@ RotationResult solid_body(bool conserve_mass, double u_wall = 0.01) {
   const long steps = std::lround(2 * std::numbers::pi / omega);
   s.run(steps);
   double dev = 0;
-  const Grid& g = s.grid();
-  for (int y = 0; y < g.ny; ++y)
-    for (int x = 0; x < g.nx; ++x) {
-      const index_t n = g.index(x, y, 0);
-      if (!s.flags().is_fluid(n)) continue;
-      const Macro m = s.macro(n);
-      dev = std::max(dev, std::hypot(m.ux + omega * (y - c.y()), m.uy - omega * (x - c.x())) / u_wall);
-    }
+  testing::for_each_fluid_polar(s, c, [&](double r, double ut, const Macro& m) {
+    // |u - omega x r| from the azimuthal and the radial part (u_r^2 = |u|^2 - u_theta^2).
+    const double ur2 = std::max(0.0, m.ux * m.ux + m.uy * m.uy - ut * ut);
+    dev = std::max(dev, std::hypot(ut - omega * r, std::sqrt(ur2)) / u_wall);
+  });
   return {dev, std::abs(s.total_mass() - m0) / m0, s.wall_mass_added() / m0, steps};
 }
 

@@ -1,0 +1,27 @@
+/// \brief The cell loops of the non-local sweeps (free surface, diagnostics): every cell of the
+/// box, OpenMP over (z, y) rows with a static schedule (the first-touch order), and the 18
+/// neighbours of a cell, wrapped periodically. The body only writes its own cell, so the result
+/// does not depend on the number of threads.
+#pragma once
+
+#include "lbm/field/grid.hpp"
+#include "lbm/lattice/d3q19.hpp"
+
+namespace lbm {
+
+/// fn(n, x, y, z) for every cell.
+template <class Fn>
+void for_each_cell(const Grid& g, Fn&& fn) {
+#pragma omp parallel for collapse(2) schedule(static) if (g.size() > 4096)
+  for (int z = 0; z < g.nz; ++z)
+    for (int y = 0; y < g.ny; ++y)
+      for (int x = 0; x < g.nx; ++x) fn(g.index(x, y, z), x, y, z);
+}
+
+/// fn(i, neighbour index) for the 18 moving directions of D3Q19.
+template <class Fn>
+void for_each_neighbour(const Grid& g, int x, int y, int z, Fn&& fn) {
+  for (int i = 1; i < D3Q19::Q; ++i) fn(i, g.neighbour(x, y, z, D3Q19::c[i][0], D3Q19::c[i][1], D3Q19::c[i][2]));
+}
+
+}  // namespace lbm

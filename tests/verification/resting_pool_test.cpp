@@ -1,0 +1,54 @@
+// Free-surface model: a resting pool under gravity keeps its hydrostatic balance (no spurious
+// flow, pressure on the hydrostatic line) and its mass. Quick: also run under the sanitizers.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "lbm/rheology/newtonian.hpp"
+#include "lbm/solver/free_surface_solver.hpp"
+#include "verification/channel.hpp"
+
+namespace lbm {
+namespace {
+
+template <Real T>
+void resting_pool(double u_bound, double p_tol) {
+  const double g = 1e-4, ys = 32.8;  // wall at y = 1/2: depth 32.3
+  SolverSetup setup;
+  setup.grid = {4, 40, 1};
+  setup.walls = {plane_wall(Vec3(0, 0.5, 0), Vec3(0, 1, 0)), plane_wall(Vec3(0, 38.5, 0), Vec3(0, -1, 0))};
+  setup.wall_scheme = WallScheme::kHalfWay;
+  setup.kernel.ay = -g;
+  setup.kernel.bounds = {0.5 + 1e-6, 1e6, 1e-12};
+  FreeSurfaceSolver<T, TRT, Newtonian> s(setup, TRT{}, Newtonian{0.1});
+  s.initialise([&](int, int y, int) {
+    return LiquidState{testing::fill_below(y, ys), std::exp(3 * g * std::max(0.0, ys - y)), 0, 0, 0};
+  });
+  const double m0 = s.total_mass();
+  s.run(10000);
+  double umax = 0, pdev = 0;
+  const double p_bottom = g * (ys - 1.0);
+  for (int y = 1; y < 40; ++y)
+    for (int x = 0; x < 4; ++x) {
+      const index_t n = s.grid().index(x, y, 0);
+      if (!s.flags().is_liquid(n)) continue;
+      const Macro m = s.macro(n);
+      umax = std::max(umax, std::hypot(m.ux, m.uy));
+      if (s.flags().is_fluid(n)) pdev = std::max(pdev, std::abs((m.rho - 1) / 3 - m.rho * g * (ys - y)) / p_bottom);
+    }
+  const double drift = std::abs(s.total_mass() - m0) / m0;
+  std::printf(
+      "%s resting pool, 1e4 steps: max |u| %.3e (bound %.0e), max |P - rho g (h - y)| / P_bottom %.3e, mass drift "
+      "%.2e\n",
+      precision_name<T>(), umax, u_bound, pdev, drift);
+  EXPECT_LT(umax, u_bound) << "resting pool: max |u| " << umax << ", bound " << u_bound;
+  EXPECT_LT(pdev, p_tol) << "resting pool: pressure off the hydrostatic line by " << pdev
+                         << " of the bottom pressure, bound " << p_tol;
+}
+
+TEST(FreeSurface, RestingPoolDouble) { resting_pool<double>(1e-6, 0.01); }
+TEST(FreeSurface, RestingPoolFloat) { resting_pool<float>(1e-6, 0.01); }
+
+}  // namespace
+}  // namespace lbm
