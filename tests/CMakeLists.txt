@@ -1,7 +1,11 @@
 include(GoogleTest)
 
 # lbm_test(NAME LABEL sources...): one GoogleTest executable, its tests discovered into CTest with LABEL.
+# The sanitizer build runs only the quick tests (make sanitize), so it builds only those.
 function(lbm_test name label)
+  if(LBM_SANITIZE AND NOT label STREQUAL "quick")
+    return()
+  endif()
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE lbm::lbm GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -20,6 +20,7 @@
 
 #include "lbm/boundary/wall_sweep.hpp"
 #include "lbm/collision/equilibrium.hpp"
+#include "lbm/collision/moments.hpp"
 #include "lbm/field/cell_loops.hpp"
 #include "lbm/field/flag_field.hpp"
 #include "lbm/field/pdf_field.hpp"
@@ -27,20 +28,6 @@
 #include "lbm/lattice/d3q19.hpp"
 
 namespace lbm {
-
-namespace detail {
-
-/// Velocity of a liquid cell from its stored post-collision populations (force fill-weighted).
-template <Real T>
-void cell_velocity(const PdfField<T>& f, index_t n, T rho, T weight, const double a[3], T u[3]) {
-  using L = D3Q19;
-  T j[3] = {0, 0, 0};
-  for (int i = 0; i < L::Q; ++i)
-    for (int d = 0; d < 3; ++d) j[d] += T(L::c[i][d]) * f(n, i);
-  for (int d = 0; d < 3; ++d) u[d] = j[d] / rho - T(0.5) * weight * T(a[d]);
-}
-
-}  // namespace detail
 
 template <Real T>
 ConversionCounts convert_cells(PdfField<T>& f, FlagField& flags, FreeSurfaceFields<T>& fs,
@@ -95,13 +82,11 @@ ConversionCounts convert_cells(PdfField<T>& f, FlagField& flags, FreeSurfaceFiel
     int count = 0;
     for_each_neighbour(g, x, y, z, [&](int, index_t nb) {
       if (!(flags[nb] & kLiquid) || conv[std::size_t(nb)] == kInterfaceToGas) return;
-      const T rho = cell_density(f, nb);
-      T u[3];
-      detail::cell_velocity(f, nb, rho, (flags[nb] & kInterface) ? fs.fill[std::size_t(nb)] : T(1), accel, u);
-      const T usq = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+      const Macro m = stored_macro(f, nb, (flags[nb] & kInterface) ? double(fs.fill[std::size_t(nb)]) : 1.0, accel);
+      const double usq = m.ux * m.ux + m.uy * m.uy + m.uz * m.uz;
       for (int i = 0; i < L::Q; ++i)
-        neq[i] += double(f(nb, i)) - double(equilibrium_shifted<T>(i, rho - T(1), rho, u[0], u[1], u[2], usq));
-      rho_sum += rho, u_sum[0] += u[0], u_sum[1] += u[1], u_sum[2] += u[2];
+        neq[i] += double(f(nb, i)) - equilibrium_shifted<double>(i, m.rho - 1.0, m.rho, m.ux, m.uy, m.uz, usq);
+      rho_sum += m.rho, u_sum[0] += m.ux, u_sum[1] += m.uy, u_sum[2] += m.uz;
       ++count;
     });
     const double rho = rho_sum / count, ux = u_sum[0] / count, uy = u_sum[1] / count, uz = u_sum[2] / count;

@@ -18,6 +18,7 @@
 #include <cmath>
 
 #include "lbm/collision/equilibrium.hpp"
+#include "lbm/collision/moments.hpp"
 #include "lbm/field/cell_loops.hpp"
 #include "lbm/field/flag_field.hpp"
 #include "lbm/field/pdf_field.hpp"
@@ -33,15 +34,8 @@ void reconstruct_from_gas(PdfField<T>& f, const FlagField& flags, FreeSurfaceFie
   const Grid& g = f.grid();
   for_each_cell(g, [&](index_t n, int x, int y, int z) {
     if (!(flags[n] & kInterface)) return;
-    T drho = 0, jx = 0, jy = 0, jz = 0;
-    for (int i = 0; i < L::Q; ++i) {
-      const T v = f(n, i);
-      drho += v, jx += T(L::c[i][0]) * v, jy += T(L::c[i][1]) * v, jz += T(L::c[i][2]) * v;
-    }
-    const T rho = T(1) + drho, half_w = T(0.5) * fs.fill[std::size_t(n)];
-    // Stored post-collision momentum is rho u + F/2 (F = fill rho a).
-    const T ux = jx / rho - half_w * T(accel[0]), uy = jy / rho - half_w * T(accel[1]),
-            uz = jz / rho - half_w * T(accel[2]);
+    const Macro m = stored_macro(f, n, double(fs.fill[std::size_t(n)]), accel);
+    const T rho = T(m.rho), ux = T(m.ux), uy = T(m.uy), uz = T(m.uz);
     const T usq = ux * ux + uy * uy + uz * uz;
     double grad[3] = {0, 0, 0};
     for (int i = 1; i < L::Q; ++i) {

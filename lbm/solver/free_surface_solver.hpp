@@ -9,6 +9,7 @@
 /// round-off; the wall's net mass of each step is taken back from the fluid cells.
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <functional>
 
@@ -16,6 +17,7 @@
 #include "lbm/boundary/wall_sweep.hpp"
 #include "lbm/collision/collision_models.hpp"
 #include "lbm/collision/equilibrium.hpp"
+#include "lbm/collision/moments.hpp"
 #include "lbm/collision/stream_collide.hpp"
 #include "lbm/free_surface/cell_conversion.hpp"
 #include "lbm/free_surface/cell_types.hpp"
@@ -83,18 +85,15 @@ class FreeSurfaceSolver {
         continue;
       }
       const double phi = flags_.is_fluid(n) ? 1.0 : std::min(1.0, s.fill);
-      const double w = flags_.is_fluid(n) ? 1.0 : phi;
-      const double ux = s.ux + 0.5 * w * setup_.kernel.ax, uy = s.uy + 0.5 * w * setup_.kernel.ay,
-                   uz = s.uz + 0.5 * w * setup_.kernel.az;
-      const double usq = ux * ux + uy * uy + uz * uz;
-      for (int i = 0; i < L::Q; ++i) a_(n, i) = T(equilibrium_shifted<double>(i, s.rho - 1.0, s.rho, ux, uy, uz, usq));
+      set_stored_equilibrium(a_, n, Macro{s.rho, s.ux, s.uy, s.uz}, phi, accel().data());
       fields_.mass[std::size_t(n)] = phi * cell_density_double(a_, n);
       fields_.fill[std::size_t(n)] = T(phi);
     }
   }
 
   void step() {
-    const double accel[3] = {setup_.kernel.ax, setup_.kernel.ay, setup_.kernel.az};
+    const auto a = accel();
+    const double* accel = a.data();
     const double wall_mass = apply_walls(links_, a_, wall_speed_, accel, imbalance_, &flags_);
     exchange_mass(a_, flags_, fields_);
     reconstruct_from_gas(a_, flags_, fields_, accel);
@@ -123,16 +122,9 @@ class FreeSurfaceSolver {
     return sum;
   }
 
+  /// Density and velocity of a liquid cell (collision/moments.hpp; the force is fill-weighted).
   Macro macro(index_t n) const {
-    double drho = 0, j[3] = {0, 0, 0};
-    for (int i = 0; i < L::Q; ++i) {
-      const double v = a_(n, i);
-      drho += v;
-      for (int d = 0; d < 3; ++d) j[d] += L::c[i][d] * v;
-    }
-    const double rho = 1.0 + drho, w = flags_.is_interface(n) ? double(fields_.fill[std::size_t(n)]) : 1.0;
-    const auto& kp = setup_.kernel;
-    return {rho, j[0] / rho - 0.5 * w * kp.ax, j[1] / rho - 0.5 * w * kp.ay, j[2] / rho - 0.5 * w * kp.az};
+    return stored_macro(a_, n, flags_.is_interface(n) ? double(fields_.fill[std::size_t(n)]) : 1.0, accel().data());
   }
   Macro macro(int x, int y, int z) const { return macro(setup_.grid.index(x, y, z)); }
 
@@ -160,6 +152,8 @@ class FreeSurfaceSolver {
   }
 
  private:
+  std::array<double, 3> accel() const { return {setup_.kernel.ax, setup_.kernel.ay, setup_.kernel.az}; }
+
   SolverSetup setup_;
   FreeSurfaceParams fs_params_;
   Collision collision_;

@@ -7,6 +7,7 @@
 /// is fully inlined, with no per-cell dispatch.
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <functional>
@@ -16,6 +17,7 @@
 #include "lbm/boundary/wall_sweep.hpp"
 #include "lbm/collision/collision_models.hpp"
 #include "lbm/collision/equilibrium.hpp"
+#include "lbm/collision/moments.hpp"
 #include "lbm/collision/stream_collide.hpp"
 #include "lbm/core/aligned_buffer.hpp"
 #include "lbm/core/types.hpp"
@@ -24,10 +26,6 @@
 #include "lbm/geometry/sdf.hpp"
 
 namespace lbm {
-
-struct Macro {
-  double rho, ux, uy, uz;
-};
 
 struct SolverSetup {
   Grid grid;
@@ -83,17 +81,10 @@ class LatticeSolver {
         }
   }
 
-  void set_equilibrium(index_t n, const Macro& m) {
-    const auto& kp = setup_.kernel;
-    // Post-collision momentum is rho u + F/2 (see velocity()).
-    const double ux = m.ux + 0.5 * kp.ax, uy = m.uy + 0.5 * kp.ay, uz = m.uz + 0.5 * kp.az;
-    const double usq = ux * ux + uy * uy + uz * uz;
-    for (int i = 0; i < Q::Q; ++i) a_(n, i) = T(equilibrium_shifted<double>(i, m.rho - 1.0, m.rho, ux, uy, uz, usq));
-  }
+  void set_equilibrium(index_t n, const Macro& m) { set_stored_equilibrium(a_, n, m, 1.0, accel().data()); }
 
   void step() {
-    const double accel[3] = {setup_.kernel.ax, setup_.kernel.ay, setup_.kernel.az};
-    const double wall_mass = apply_walls(links_, a_, wall_speed_, accel, imbalance_);
+    const double wall_mass = apply_walls(links_, a_, wall_speed_, accel().data(), imbalance_);
     wall_mass_added_ += wall_mass;
     KernelParams params = setup_.kernel;
     params.rest_shift = setup_.conserve_mass ? wall_mass / double(fluid_cells_) : 0.0;
@@ -113,18 +104,8 @@ class LatticeSolver {
   /// Request per-cell outputs for the following steps (the buffers belong to the caller).
   void set_outputs(const StepOutputs<T>& o) { outputs_ = o; }
 
-  /// Density and velocity of a fluid cell from the stored post-collision populations:
-  /// rho = 1 + sum g, u = (sum c g - F/2)/rho, which is the velocity the last collision used.
-  Macro macro(index_t n) const {
-    double drho = 0, jx = 0, jy = 0, jz = 0;
-    for (int i = 0; i < Q::Q; ++i) {
-      const double v = a_(n, i);
-      drho += v, jx += Q::c[i][0] * v, jy += Q::c[i][1] * v, jz += Q::c[i][2] * v;
-    }
-    const double rho = 1.0 + drho;
-    const auto& kp = setup_.kernel;
-    return {rho, jx / rho - 0.5 * kp.ax, jy / rho - 0.5 * kp.ay, jz / rho - 0.5 * kp.az};
-  }
+  /// Density and velocity of a fluid cell (collision/moments.hpp).
+  Macro macro(index_t n) const { return stored_macro(a_, n, 1.0, accel().data()); }
   Macro macro(int x, int y, int z) const { return macro(setup_.grid.index(x, y, z)); }
 
   /// Total mass of the fluid cells, summed as deviations from rho_0 for precision.
@@ -156,6 +137,7 @@ class LatticeSolver {
   }
 
  private:
+  std::array<double, 3> accel() const { return {setup_.kernel.ax, setup_.kernel.ay, setup_.kernel.az}; }
   double tau_init_guess() const { return std::min(setup_.kernel.bounds.tau_max, 1.0); }
 
   SolverSetup setup_;
