@@ -18,10 +18,17 @@ void for_each_cell(const Grid& g, Fn&& fn) {
       for (int x = 0; x < g.nx; ++x) fn(g.index(x, y, z), x, y, z);
 }
 
-/// fn(i, neighbour index) for the 18 moving directions of D3Q19.
+/// fn(i, neighbour index) for the 18 moving directions of D3Q19. A box one cell thick along an
+/// axis (a 2D or 1D lattice) wraps some directions back onto the cell itself; those are skipped:
+/// a cell is not its own neighbour (an isolated interface cell of a 2D box would otherwise count
+/// itself as liquid and never empty).
 template <class Fn>
 void for_each_neighbour(const Grid& g, int x, int y, int z, Fn&& fn) {
-  for (int i = 1; i < D3Q19::Q; ++i) fn(i, g.neighbour(x, y, z, D3Q19::c[i][0], D3Q19::c[i][1], D3Q19::c[i][2]));
+  const index_t self = g.index(x, y, z);
+  for (int i = 1; i < D3Q19::Q; ++i) {
+    const index_t nb = g.neighbour(x, y, z, D3Q19::c[i][0], D3Q19::c[i][1], D3Q19::c[i][2]);
+    if (nb != self) fn(i, nb);
+  }
 }
 
 }  // namespace lbm

@@ -11,7 +11,11 @@
 ///     away m;
 ///  5. each converting cell shares its excess equally among its neighbours that are liquid after
 ///     the step (interface cells add it to m, fluid cells to their rest population, hence to rho).
-///     A cell that has no such neighbour does not convert and keeps its mass: nothing is lost.
+///     An interface cell with no liquid neighbour at all (a one-cell droplet, such as a corner left
+///     behind by a collapsing column) cannot move: no mass crosses its links, and gravity would
+///     accelerate it in place for ever. It becomes gas and its mass is shared equally by all
+///     interface cells (summed in a fixed order). Any other cell that has nowhere to put its excess
+///     does not convert and keeps its mass: nothing is lost.
 /// Every pass is a gather (a cell writes only itself), so the result does not depend on threads.
 #pragma once
 
@@ -110,14 +114,28 @@ ConversionCounts convert_cells(PdfField<T>& f, FlagField& flags, FreeSurfaceFiel
     if (c != kInterfaceToFluid && c != kInterfaceToGas) return;
     int receivers = 0;
     for_each_neighbour(g, x, y, z, [&](int, index_t nb) { receivers += after[std::size_t(nb)]; });
-    if (receivers == 0) {
-      conv[std::size_t(n)] = kKeep;  // stays interface with its mass; nobody counted on it
+    if (receivers == 0) {  // isolated: pooled below (an emptying cell), or kept (a filling one)
+      conv[std::size_t(n)] = c == kInterfaceToGas ? kIsolatedToGas : kKeep;
       return;
     }
     const double m = fs.mass[std::size_t(n)];
     const double excess = c == kInterfaceToFluid ? m - cell_density_double(f, n) : m;
     fs.share[std::size_t(n)] = excess / receivers;
   });
+  // The pool of isolated cells, and the interface cells that will share it (serial: thread-independent).
+  double pool = 0;
+  std::int64_t interface_after = 0, isolated = 0;
+  for (index_t n = 0; n < g.size(); ++n) {
+    const std::uint8_t fl = flags[n], c = conv[std::size_t(n)];
+    if (c == kIsolatedToGas) pool += fs.mass[std::size_t(n)], ++isolated;
+    // interface after the step: kept interface cells and the new ones (a filling cell becomes fluid)
+    interface_after += ((fl & kInterface) && c == kKeep) || c == kGasToInterface || c == kFluidToInterface;
+  }
+  if (isolated && interface_after == 0) {  // nobody to take it: the droplets stay
+    for (index_t n = 0; n < g.size(); ++n)
+      if (conv[std::size_t(n)] == kIsolatedToGas) conv[std::size_t(n)] = kKeep;
+    pool = 0, isolated = 0;
+  }
   // 5. Apply the new states and gather the shares; then the masses and fills of every cell.
   ConversionCounts counts;
   std::int64_t to_fluid = 0, to_gas = 0, from_gas = 0, from_fluid = 0;
@@ -125,13 +143,15 @@ ConversionCounts convert_cells(PdfField<T>& f, FlagField& flags, FreeSurfaceFiel
   for (index_t n = 0; n < g.size(); ++n) {
     const std::uint8_t c = conv[std::size_t(n)];
     if (c == kInterfaceToFluid) flags[n] = kFluid, ++to_fluid;
-    if (c == kInterfaceToGas) flags[n] = kGas, ++to_gas;
+    if (c == kInterfaceToGas || c == kIsolatedToGas) flags[n] = kGas, ++to_gas;
     if (c == kGasToInterface) flags[n] = kInterface, fs.mass[std::size_t(n)] = 0.0, ++from_gas;
     if (c == kFluidToInterface) flags[n] = kInterface, ++from_fluid;
     if (c == kKeep && (flags[n] & kInterface) && !after[std::size_t(n)]) ++kept;  // an undone emptying
   }
   counts.to_fluid = to_fluid, counts.to_gas = to_gas, counts.from_gas = from_gas, counts.from_fluid = from_fluid;
   counts.kept_for_mass = kept;
+  counts.isolated = isolated;
+  const double pool_share = isolated ? pool / double(interface_after) : 0.0;
   for_each_cell(g, [&](index_t n, int x, int y, int z) {
     const std::uint8_t fl = flags[n], c = conv[std::size_t(n)];
     if (!(fl & kLiquid)) {
@@ -147,7 +167,7 @@ ConversionCounts convert_cells(PdfField<T>& f, FlagField& flags, FreeSurfaceFiel
       fs.fill[std::size_t(n)] = T(1);
     } else {
       if (c == kFluidToInterface) fs.mass[std::size_t(n)] = cell_density_double(f, n);
-      fs.mass[std::size_t(n)] += gained;
+      fs.mass[std::size_t(n)] += gained + pool_share;
       const double phi = fs.mass[std::size_t(n)] / cell_density_double(f, n);
       fs.fill[std::size_t(n)] = T(std::clamp(phi, 0.0, 1.0));
     }

@@ -23,6 +23,7 @@ enum Conversion : std::uint8_t {
   kInterfaceToGas = 2,    ///< emptied: m < -kappa rho, or no liquid neighbour left
   kGasToInterface = 3,    ///< a gas neighbour of a filled cell: refilled
   kFluidToInterface = 4,  ///< a fluid neighbour of an emptied cell: joins the surface
+  kIsolatedToGas = 5,     ///< an interface cell with no liquid neighbour: its mass goes to all interface cells
 };
 
 template <class T>
@@ -41,7 +42,7 @@ struct FreeSurfaceParams {
 
 /// Counts of the last step's conversions (diagnostics).
 struct ConversionCounts {
-  std::int64_t to_fluid = 0, to_gas = 0, from_gas = 0, from_fluid = 0, kept_for_mass = 0;
+  std::int64_t to_fluid = 0, to_gas = 0, from_gas = 0, from_fluid = 0, kept_for_mass = 0, isolated = 0;
 };
 
 }  // namespace lbm

@@ -50,5 +50,37 @@ void resting_pool(double u_bound, double p_tol) {
 TEST(FreeSurface, RestingPoolDouble) { resting_pool<double>(1e-6, 0.01); }
 TEST(FreeSurface, RestingPoolFloat) { resting_pool<float>(1e-6, 0.01); }
 
+// A one-cell droplet in the gas of a 2D box (nz = 1, where the z directions wrap onto the cell
+// itself) cannot move: no mass crosses its links. It must be recognised as isolated, turned into
+// gas and its mass shared by the other interface cells, exactly; before, it counted itself as a
+// liquid neighbour, stayed, and fell in place for ever (found in a column collapse).
+TEST(FreeSurface, IsolatedDropletIsAbsorbedWithItsMass) {
+  const double g = 1e-4, ys = 12.8;
+  SolverSetup setup;
+  setup.grid = {8, 30, 1};
+  setup.walls = {plane_wall(Vec3(0, 0.5, 0), Vec3(0, 1, 0)), plane_wall(Vec3(0, 28.5, 0), Vec3(0, -1, 0))};
+  setup.wall_scheme = WallScheme::kHalfWay;
+  setup.kernel.ay = -g;
+  setup.kernel.bounds = {0.5 + 1e-6, 1e6, 1e-12};
+  FreeSurfaceSolver<double, TRT, Newtonian> s(setup, TRT{}, Newtonian{0.1});
+  s.initialise([&](int x, int y, int) {
+    const double droplet = (x == 4 && y == 22) ? 0.5 : 0.0;
+    return LiquidState{std::max(testing::fill_below(y, ys), droplet), std::exp(3 * g * std::max(0.0, ys - y)), 0, 0, 0};
+  });
+  const index_t drop = s.grid().index(4, 22, 0);
+  ASSERT_TRUE(s.flags().is_interface(drop));
+  const double m0 = s.total_mass();
+  s.run(200);
+  const double drift = std::abs(s.total_mass() - m0) / m0;
+  double umax = 0;
+  for (index_t n = 0; n < s.grid().size(); ++n)
+    if (s.flags().is_liquid(n)) umax = std::max(umax, std::hypot(s.macro(n).ux, s.macro(n).uy));
+  std::printf("isolated droplet: flag after 200 steps %d (8 = gas), mass drift %.2e, max |u| %.2e\n", s.flags()[drop],
+              drift, umax);
+  EXPECT_TRUE(s.flags()[drop] & kGas) << "the one-cell droplet should have been absorbed";
+  EXPECT_LT(drift, 1e-13) << "mass drift " << drift;
+  EXPECT_LT(umax, 1e-3) << "max |u| " << umax;
+}
+
 }  // namespace
 }  // namespace lbm
