@@ -12,18 +12,26 @@
 namespace lbm {
 namespace {
 
-template <Real T>
-void resting_pool(double u_bound, double p_tol) {
-  const double g = 1e-4, ys = 32.8;  // wall at y = 1/2: depth 32.3
+/// A closed 2D box, nx x ny, floor at y = 1/2 and lid at y = ny - 3/2, gravity g downwards.
+SolverSetup pool_box(int nx, int ny, double g) {
   SolverSetup setup;
-  setup.grid = {4, 40, 1};
-  setup.walls = {plane_wall(Vec3(0, 0.5, 0), Vec3(0, 1, 0)), plane_wall(Vec3(0, 38.5, 0), Vec3(0, -1, 0))};
+  setup.grid = {nx, ny, 1};
+  setup.walls = {plane_wall(Vec3(0, 0.5, 0), Vec3(0, 1, 0)), plane_wall(Vec3(0, ny - 1.5, 0), Vec3(0, -1, 0))};
   setup.wall_scheme = WallScheme::kHalfWay;
   setup.kernel.ay = -g;
   setup.kernel.bounds = {0.5 + 1e-6, 1e6, 1e-12};
-  FreeSurfaceSolver<T, TRT, Newtonian> s(setup, TRT{}, Newtonian{0.1});
+  return setup;
+}
+
+/// Hydrostatic density of a cell centred at y under a surface at ys.
+double hydrostatic_rho(double g, double y, double ys) { return std::exp(3 * g * std::max(0.0, ys - y)); }
+
+template <Real T>
+void resting_pool(double u_bound, double p_tol) {
+  const double g = 1e-4, ys = 32.8;  // wall at y = 1/2: depth 32.3
+  FreeSurfaceSolver<T, TRT, Newtonian> s(pool_box(4, 40, g), TRT{}, Newtonian{0.1});
   s.initialise([&](int, int y, int) {
-    return LiquidState{testing::fill_below(y, ys), std::exp(3 * g * std::max(0.0, ys - y)), 0, 0, 0};
+    return LiquidState{testing::fill_below(y, ys), hydrostatic_rho(g, y, ys), 0, 0, 0};
   });
   const double m0 = s.total_mass();
   s.run(10000);
@@ -56,16 +64,10 @@ TEST(FreeSurface, RestingPoolFloat) { resting_pool<float>(1e-6, 0.01); }
 // liquid neighbour, stayed, and fell in place for ever (found in a column collapse).
 TEST(FreeSurface, IsolatedDropletIsAbsorbedWithItsMass) {
   const double g = 1e-4, ys = 12.8;
-  SolverSetup setup;
-  setup.grid = {8, 30, 1};
-  setup.walls = {plane_wall(Vec3(0, 0.5, 0), Vec3(0, 1, 0)), plane_wall(Vec3(0, 28.5, 0), Vec3(0, -1, 0))};
-  setup.wall_scheme = WallScheme::kHalfWay;
-  setup.kernel.ay = -g;
-  setup.kernel.bounds = {0.5 + 1e-6, 1e6, 1e-12};
-  FreeSurfaceSolver<double, TRT, Newtonian> s(setup, TRT{}, Newtonian{0.1});
+  FreeSurfaceSolver<double, TRT, Newtonian> s(pool_box(8, 30, g), TRT{}, Newtonian{0.1});
   s.initialise([&](int x, int y, int) {
     const double droplet = (x == 4 && y == 22) ? 0.5 : 0.0;
-    return LiquidState{std::max(testing::fill_below(y, ys), droplet), std::exp(3 * g * std::max(0.0, ys - y)), 0, 0, 0};
+    return LiquidState{std::max(testing::fill_below(y, ys), droplet), hydrostatic_rho(g, y, ys), 0, 0, 0};
   });
   const index_t drop = s.grid().index(4, 22, 0);
   ASSERT_TRUE(s.flags().is_interface(drop));
