@@ -11,7 +11,7 @@ CTEST_JOBS ?= $(JOBS)
 
 DEB_PACKAGES := build-essential cmake git pkg-config libeigen3-dev libhdf5-dev libvtk9-dev \
   libtomlplusplus-dev libcli11-dev libfmt-dev libgtest-dev clang-format \
-  python3-numpy python3-matplotlib python3-vtk9 python3-h5py
+  python3-numpy python3-matplotlib python3-vtk9 python3-h5py openfoam
 
 .PHONY: all deps build run test quick sanitize format format-check clean
 

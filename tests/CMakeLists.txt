@@ -46,3 +46,15 @@ lbm_test(test_drum_regimes drum scenes/drum_regime_test.cpp)
 if(TARGET test_drum_regimes)
   target_compile_definitions(test_drum_regimes PRIVATE LBM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+
+# Post-processing (postprocess/, on Debian's /usr/bin/python3): drum_metrics.py on synthetic fields
+# (lbm_drum output and OpenFOAM cases), against the solver's own figures, and the interFoam case
+# writer end to end (needs Debian's openfoam, which make test installs). Not in the sanitizer build.
+if(NOT LBM_SANITIZE)
+  foreach(py drum_metrics fv_case lbm_agreement)
+    add_test(NAME Python.${py} COMMAND /usr/bin/python3 -m unittest -v test_${py}
+             WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+    set_tests_properties(Python.${py} PROPERTIES LABELS "python"
+      ENVIRONMENT "LBM_DRUM=$<TARGET_FILE:lbm_drum>;OMP_NUM_THREADS=1;WM_PROJECT_DIR=/usr/share/openfoam;PYTHONDONTWRITEBYTECODE=1")
+  endforeach()
+endif()

@@ -99,10 +99,19 @@ inline constexpr double kWallBand = 3.0;
 template <class Solver>
 std::optional<DrumSurface> drum_surface(const Solver& s, const Vec3& centre, double R, double omega = 0) {
   const Grid& g = s.grid();
+  // Axial averages run over the cells between the end walls: the wall layers of a drum with end
+  // walls hold no grains and would dilute the fill (3 cells between the walls of L/D = 0.05 read
+  // 0.6 for a full column).
+  auto open_cells = [&](int x, int y) {
+    int n = 0;
+    for (int z = 0; z < g.nz; ++z) n += s.flags().is_wall(g.index(x, y, z)) ? 0 : 1;
+    return n;
+  };
   auto fill_at = [&](int x, int y) {  // axially averaged fill
     double f = 0;
     for (int z = 0; z < g.nz; ++z) f += double(s.surface().fill[std::size_t(g.index(x, y, z))]);
-    return f / g.nz;
+    const int n = open_cells(x, y);
+    return n > 0 ? f / n : 0.0;
   };
   DrumSurface d;
   d.column_surface.assign(std::size_t(g.nx), -std::numeric_limits<double>::infinity());
@@ -159,7 +168,8 @@ std::optional<DrumSurface> drum_surface(const Solver& s, const Vec3& centre, dou
         const Macro m = s.macro(c);
         flux_x[k] += phi * m.ux, flux_y[k] += phi * m.uy;
       }
-      flux_x[k] /= g.nz, flux_y[k] /= g.nz, summed[k] = 1;
+      const int n = std::max(open_cells(x, y), 1);
+      flux_x[k] /= n, flux_y[k] /= n, summed[k] = 1;
     }
     f = fill_at(x, y), fux = flux_x[k], fuy = flux_y[k];
   };

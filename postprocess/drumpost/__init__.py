@@ -1,0 +1,9 @@
+"""Post-processing of rotating-drum runs, shared by lbm_drum and finite-volume (OpenFOAM) results.
+
+- section.py: the axially averaged cross-section on a regular grid (the one input of the
+  measurements), whatever produced it;
+- lbm_output.py: an lbm_drum output directory -> Section;
+- openfoam.py: an OpenFOAM (interFoam) case directory, any mesh -> Section (resampled with VTK);
+- measure.py: the contract's measurement definitions (free surface, dynamic angle of repose,
+  flowing layer, surface velocity, regime), one implementation for both.
+"""

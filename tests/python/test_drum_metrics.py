@@ -1,0 +1,123 @@
+"""drum_metrics.py on synthetic fields with a known answer (issue 5, acceptance 1): a flat surface
+at 10, 25 and 40 degrees, written as an lbm_drum output directory and as OpenFOAM cases on a
+staircase mesh and on an O-grid; the angle must come back within 0.2 degree and the flowing-layer
+thickness within one cell. Needs Debian's openfoam (make test installs it) for the meshes."""
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import unittest
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+sys.path.insert(0, os.path.join(HERE, "..", "..", "postprocess"))
+import synthetic  # noqa: E402
+import drum_metrics  # noqa: E402
+
+ANGLES = (10.0, 25.0, 40.0)
+N = 64
+
+
+class SyntheticFlatSurface(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.mkdtemp(prefix="lbm_drum_metrics_")
+        cls.meshes = {}
+        if shutil.which("blockMesh") is None:
+            raise unittest.SkipTest("OpenFOAM missing")  # reported as an error below
+        for mesh in ("staircase", "ogrid"):
+            d = os.path.join(cls.tmp, f"foam_{mesh}")
+            synthetic.make_mesh(d, mesh, N)
+            cls.meshes[mesh] = d
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.tmp, ignore_errors=True)
+
+    def check(self, m, flat, h, label):
+        self.assertIsNotNone(m["repose_angle_deg"], label)
+        self.assertLess(abs(m["repose_angle_deg"] - flat.angle), 0.2, f"{label}: angle {m['repose_angle_deg']}")
+        self.assertIsNotNone(m["flowing_layer_m"], label)
+        self.assertLess(abs(m["flowing_layer_m"] - flat.layer), h,
+                        f"{label}: layer {m['flowing_layer_m']} against {flat.layer} (cell {h})")
+        self.assertLess(abs(m["surface_velocity_max_m_s"] - flat.u0), 0.15 * flat.u0, label)
+        for k in ("repose_angle_deg", "flowing_layer_m", "surface_velocity_max_m_s", "surface", "profile", "regime"):
+            self.assertIn(k, m)
+        self.assertGreater(len(m["surface"]["x_m"]), 20)
+        json.dumps(m)  # serialisable
+
+    def test_lbm_output(self):
+        for a in ANGLES:
+            flat = synthetic.Flat(angle_deg=a)
+            d = os.path.join(self.tmp, f"lbm_{a:g}")
+            h = synthetic.write_lbm(flat, d, N)
+            m = drum_metrics.metrics(d)
+            print(f"lbm {a:4.0f} deg: angle {m['repose_angle_deg']:.3f}, layer {m['flowing_layer_m'] / h:.3f} cells "
+                  f"(exact {flat.layer / h:.3f})")
+            self.check(m, flat, h, f"lbm {a}")
+
+    def test_lbm_output_with_end_walls(self):
+        """Three cells between two end-wall layers: the axial average runs over the open cells."""
+        flat = synthetic.Flat(angle_deg=25.0)
+        d = os.path.join(self.tmp, "lbm_walls")
+        h = synthetic.write_lbm(flat, d, N, nz=5)
+        import vtk
+        from vtk.util.numpy_support import vtk_to_numpy
+        path = os.path.join(d, "vtk", "drum_000000.vti")
+        r = vtk.vtkXMLImageDataReader()
+        r.SetFileName(path)
+        r.Update()
+        im = r.GetOutput()
+        fl = vtk_to_numpy(im.GetCellData().GetArray("flags")).reshape(5, -1)
+        fi = vtk_to_numpy(im.GetCellData().GetArray("fill")).reshape(5, -1)
+        fl[0], fl[4], fi[0], fi[4] = 2, 2, 0, 0  # the end walls
+        im.Modified()
+        w = vtk.vtkXMLImageDataWriter()
+        w.SetFileName(path)
+        w.SetInputData(im)
+        w.Write()
+        self.check(drum_metrics.metrics(d), flat, h, "lbm, end walls")
+
+    def foam(self, mesh):
+        for a in ANGLES:
+            flat = synthetic.Flat(angle_deg=a)
+            d = self.meshes[mesh]
+            synthetic.write_foam_time(flat, d, N, time_name=f"{a:g}")
+            m = drum_metrics.metrics(d, time=a)
+            self.assertAlmostEqual(m["time_s"], a)
+            h = 2 * flat.R / N
+            print(f"openfoam {mesh} {a:4.0f} deg: angle {m['repose_angle_deg']:.3f}, layer "
+                  f"{m['flowing_layer_m'] / h:.3f} cells (exact {flat.layer / h:.3f}), probe {m['resolution_m']:.5f} m")
+            self.check(m, flat, h, f"openfoam {mesh} {a}")
+
+    def test_openfoam_staircase(self):
+        self.foam("staircase")
+
+    def test_openfoam_ogrid(self):
+        self.foam("ogrid")
+
+    def test_command_line_writes_json_and_refuses_bad_paths(self):
+        flat = synthetic.Flat(angle_deg=25.0)
+        d = os.path.join(self.tmp, "lbm_cli")
+        synthetic.write_lbm(flat, d, N)
+        out = os.path.join(self.tmp, "m.json")
+        script = os.path.join(HERE, "..", "..", "postprocess", "drum_metrics.py")
+        subprocess.run(["/usr/bin/python3", script, d, "--json", out], check=True, capture_output=True)
+        with open(out) as f:
+            m = json.load(f)
+        self.assertLess(abs(m["repose_angle_deg"] - 25.0), 0.2)
+        bad = subprocess.run(["/usr/bin/python3", script, os.path.join(self.tmp, "missing")], capture_output=True,
+                             text=True)
+        self.assertEqual(bad.returncode, 2)
+        self.assertIn("no such directory", bad.stderr)
+        notcase = os.path.join(self.tmp, "empty_dir")
+        os.makedirs(notcase)
+        bad = subprocess.run(["/usr/bin/python3", script, notcase], capture_output=True, text=True)
+        self.assertEqual(bad.returncode, 2)
+        self.assertIn("neither an lbm_drum output directory", bad.stderr)
+
+
+if __name__ == "__main__":
+    unittest.main()
