@@ -35,10 +35,10 @@ def load(path, time=None, resolution=None, radius=None, omega=None, phase=None, 
                      f"nor an OpenFOAM case (system/controlDict and constant/polyMesh)")
 
 
-def available_times(path):
+def available_times(path, phase=None):
     if lbm_output.is_output_dir(path):
         return [t for t, _ in lbm_output.snapshots(path)]
-    return [t for t, _ in openfoam.times(path)]
+    return [t for t, _ in openfoam.times(path, phase)]
 
 
 def metrics(path, time=None, window=False, **kw):
@@ -48,7 +48,7 @@ def metrics(path, time=None, window=False, **kw):
     win = None
     if window and sec.omega != 0:
         quarter = 0.5 * math.pi / abs(sec.omega)
-        ts = [t for t in available_times(path) if sec.time - quarter - 1e-9 <= t <= sec.time + 1e-9]
+        ts = [t for t in available_times(path, kw.get("phase")) if sec.time - quarter - 1e-9 <= t <= sec.time + 1e-9]
         rows = [measure.measure(load(path, t, **kw)) for t in ts]
         recent = [r["repose_angle_deg"] for r in rows if r["repose_angle_deg"] is not None]
         win = {"times_s": ts, "quarter_revolution_s": quarter}

@@ -25,17 +25,33 @@ def is_case(path):
         os.path.isdir(os.path.join(path, "constant", "polyMesh")) or os.path.isdir(os.path.join(path, "polyMesh")))
 
 
-def times(case):
-    """The time folders holding fields, as (value, name), in time order."""
+def times(case, phase=None):
+    """The time folders holding the grain phase's alpha.<phase> field, as (value, name), in time order."""
+    ph = phase or grain_phase(case)
     out = []
     for d in os.listdir(case):
         try:
             t = float(d)
         except ValueError:
             continue
-        if glob.glob(os.path.join(case, d, "alpha.*")):
+        if os.path.isfile(os.path.join(case, d, f"alpha.{ph}")):
             out.append((t, d))
     return sorted(out)
+
+
+def grain_phase(case):
+    """drum.json's phase, else the first of constant/transportProperties' phases."""
+    dj = os.path.join(case, "drum.json")
+    if os.path.isfile(dj):
+        with open(dj) as f:
+            ph = json.load(f).get("phase")
+        if ph:
+            return ph
+    ph = phases(case)
+    if not ph:
+        raise SystemExit(f"{case}: cannot tell the grain phase (no `phases` in constant/transportProperties); "
+                         f"give --phase")
+    return ph[0]
 
 
 def phases(case):
@@ -114,17 +130,15 @@ def _two_d(case):
 def read(case, time=None, resolution=None, radius=None, omega=None, centre=None, phase=None, planes=None, interpolate=True):
     """Section of the time folder nearest to `time` (None: the latest). resolution: the spacing of
     the probe grid, m (default: the mesh's mean cell size in the cross-section)."""
-    ts = times(case)
+    ph = phase or grain_phase(case)
+    ts = times(case, ph)
     if not ts:
-        raise SystemExit(f"{case}: no time folder with an alpha.* field")
+        raise SystemExit(f"{case}: no time folder with alpha.{ph}")
     t, tname = ts[-1] if time is None else min(ts, key=lambda e: abs(e[0] - time))
     meta = {}
     if os.path.isfile(os.path.join(case, "drum.json")):
         with open(os.path.join(case, "drum.json")) as f:
             meta = json.load(f)
-    ph = phase or meta.get("phase") or (phases(case) or [None])[0]
-    if ph is None:
-        raise SystemExit(f"{case}: cannot tell the grain phase (no `phases` in constant/transportProperties); give --phase")
     r = _reader(case)
     mesh = _internal_mesh(r, t)
     cd = mesh.GetCellData()

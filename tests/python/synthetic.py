@@ -1,6 +1,7 @@
 """Synthetic drum fields with a known answer, written as an lbm_drum output directory and as an
 OpenFOAM case: a flat bed surface at a given angle, at a given distance below the axis, and a
 velocity along the surface that changes sign at a given depth (the flowing layer)."""
+import json
 import math
 import os
 import subprocess
@@ -68,6 +69,13 @@ def write_lbm(flat, outdir, cells_across=64, nz=1):
     add("fill", fill.astype(np.float32))
     add("velocity", vel.astype(np.float32), 3)
     add("flags", flags.astype(np.uint8))
+    # Fields the pictures draw: a hydrostatic pressure, a viscosity capped in the bed, I from the shear.
+    depth = np.maximum(flat.depth(X, Y), 0)
+    gd = np.where(depth < flat.layer, flat.u0 / flat.layer, 1e-4)
+    add("pressure", (1476 * 9.81 * depth).astype(np.float32))
+    add("shear_rate", gd.astype(np.float32))
+    add("inertial_number", (1.09e-3 * gd / np.sqrt(np.maximum(9.81 * depth, 1e-3))).astype(np.float32))
+    add("viscosity", np.minimum(0.4 * 9.81 * depth / gd, 16.0).astype(np.float32))
     w = vtk.vtkXMLImageDataWriter()
     w.SetFileName(os.path.join(outdir, "vtk", "drum_000000.vti"))
     w.SetInputData(im)
@@ -76,7 +84,11 @@ def write_lbm(flat, outdir, cells_across=64, nz=1):
         f.write('<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1">\n  <Collection>\n'
                 '    <DataSet timestep="1" part="0" file="vtk/drum_000000.vti"/>\n  </Collection>\n</VTKFile>\n')
     with open(os.path.join(outdir, "case.resolved.toml"), "w") as f:
-        f.write(f'[scene]\nkind = "drum"\n\n[drum]\nradius = {flat.R}\nomega = {flat.omega}\naxial = "periodic"\n')
+        f.write(f'[scene]\nkind = "drum"\n\n[drum]\nradius = {flat.R}\nomega = {flat.omega}\naxial = "periodic"\n'
+                f'\n[numerics]\ncells_across = {cells_across}\nprecision = "double"\n')
+    with open(os.path.join(outdir, "summary.json"), "w") as f:
+        json.dump({"status": "ok", "steps": 1000, "time_s": 1.0, "wall_s": 2.0, "cells": nx * ny * nz,
+                   "mlups": nx * ny * nz * 1000 / 2.0 / 1e6, "mflups": 0.3 * nx * ny * nz * 1000 / 2.0 / 1e6}, f)
     return h
 
 
