@@ -76,7 +76,7 @@ def figure1(runs, out, dpi, record):
         record["figure1"].append({"run": n, "time_s": sec.time, "froude": fr, "regime": m["regime"],
                                   "repose_angle_deg": m["repose_angle_deg"]})
     fig.suptitle("Figure 1: fill 0.3, grain phase (light) and air (black), lbm_drum", fontsize=10)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0, 1, 0.92))
     fig.savefig(os.path.join(out, "figure1.png"), dpi=dpi)
     plt.close(fig)
 
@@ -93,7 +93,8 @@ def figure2(runs, out, dpi, record):
     nu_all = nu_all[np.isfinite(nu_all) & (nu_all > 0)]
     nu_norm = LogNorm(max(nu_all.min(), 1e-6), nu_all.max())
     umax = max(np.nanmax(grains(s, np.hypot(*s.velocity()))) for s in secs)
-    fig, axes = plt.subplots(3, 4, figsize=(12, 9.2))
+    fig, axes = plt.subplots(3, 4, figsize=(11, 8.2))
+    fig.subplots_adjust(left=0.02, right=0.86, top=0.92, bottom=0.02, wspace=0.05, hspace=0.12)
     for r, (lab, fn, norm) in enumerate(rows):
         for c, s in enumerate(secs):
             ax = axes[r][c]
@@ -145,7 +146,7 @@ def figure3(runs, out, dpi, record):
                                   "repose_angle_deg": m["repose_angle_deg"],
                                   "surface_shape": m["regime_figures"]["surface_shape"]})
     fig.suptitle("Figure 3: fill 0.5, lbm_drum", fontsize=10)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0, 1, 0.93))
     fig.savefig(os.path.join(out, "figure3.png"), dpi=dpi)
     plt.close(fig)
 
