@@ -31,7 +31,7 @@ fv casc_mu_i_const_p fill30_omega4.05 mu_i_const_p
 fv casc_newtonian fill30_omega4.05 newtonian
 fv roll_mu_i_const_p_32 fill30_omega0.3 mu_i_const_p --cells-across 32
 fv roll_mu_i_const_p_48 fill30_omega0.3 mu_i_const_p --cells-across 48
-echo "$py $here/speed_vs_error.py $root/cases/reference/fill30_omega0.3.toml --ladder 32,48,64,96,128,192 --float 64,128 --out $work/reports/sve_roll_lbm > $work/reports/sve_roll_lbm.log" >> "$list"
+echo "$py $here/speed_vs_error.py $root/cases/reference/fill30_omega0.3.toml --ladder 32,48,64,96,128,192 --float 64,128 --slab-cells 1 --out $work/reports/sve_roll_lbm > $work/reports/sve_roll_lbm.log" >> "$list"
 echo "$py $here/speed_vs_error.py $root/cases/validation/incline.toml --exact bagnold --ladder 12,16,20,28,40 --float 20 --out $work/reports/sve_bagnold > $work/reports/sve_bagnold.log" >> "$list"
 # xargs runs the list JOBS at a time (one core each).
 tr '\n' '\0' < "$list" | xargs -0 -P "$jobs" -I{} sh -c '{}'

@@ -19,8 +19,9 @@ FV cases are placed twice when --fv-reference is given: against the same referen
 (the model difference, which no resolution removes) and against their own finest run (their
 discretisation error, which is what a resolution ladder buys). For every FV point the table gives
 the wall time lbm_drum needs for the same error (interpolated log-log along its ladder) and the
-ratio. Times: lbm_drum's summary.json wall_s, interFoam's CPU time of run_info.json (single-threaded;
-the wall time is also recorded).
+ratio. Times are CPU seconds of single-threaded runs (the time on a core of its own, whatever else
+shared the machine): lbm_drum's measured here (its summary.json wall_s is also recorded),
+interFoam's from run_info.json (its ExecutionTime).
 
 Exact mode (--exact bagnold, the incline case): the error of the surface velocity against the
 exact Bagnold profile u_s = (2/3) (I/d) sqrt(phi g cos(theta)) h^1.5,
@@ -31,6 +32,7 @@ import argparse
 import json
 import math
 import os
+import resource
 import shlex
 import subprocess
 import sys
@@ -53,25 +55,32 @@ ERRORS = (("angle", "angle error (deg)"), ("layer", "layer thickness error (rela
           ("profile", "velocity profile error (RMS / u_surface)"))
 
 
-def run_lbm(case, n, precision, out, threads, sets, rerun):
+def run_lbm(case, n, precision, out, threads, sets, rerun, slab_cells=None, radius=None):
     cmd = [EXE, case, "--out", out, "--overwrite", "--quiet", "--threads", str(threads),
            "--set", f"numerics.cells_across={n}", "--set", f"numerics.precision=\"{precision}\""]
+    if slab_cells:  # an axially periodic drum kept the same number of cells thick at every resolution
+        cmd += ["--set", f"drum.length={slab_cells * 2 * radius / n:.12g}"]
     for s in sets:
         cmd += ["--set", s]
-    stamp = os.path.join(out, "speed_vs_error.cmd")
+    stamp = os.path.join(out, "speed_vs_error.json")
     if not rerun and os.path.isfile(stamp) and os.path.isfile(os.path.join(out, "summary.json")):
         with open(stamp) as f:
-            same = f.read().strip() == shlex.join(cmd)
+            same = json.load(f).get("command") == shlex.join(cmd)
         with open(os.path.join(out, "summary.json")) as f:
             if same and json.load(f)["status"] == "ok":
                 return out
     print(f"speed_vs_error: {shlex.join(cmd)}", flush=True)
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     r = subprocess.run(cmd, env=dict(os.environ, OMP_NUM_THREADS=str(threads)), capture_output=True, text=True)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if r.returncode != 0:
         print(r.stdout[-3000:] + r.stderr[-3000:], file=sys.stderr)
         raise SystemExit(f"lbm_drum failed (exit {r.returncode}) at {n} cells across, {precision}")
+    # The CPU time of the run (user + system): with one thread, the time on a core of its own,
+    # whatever else shared the machine.
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     with open(stamp, "w") as f:
-        f.write(shlex.join(cmd) + "\n")
+        json.dump({"command": shlex.join(cmd), "cpu_s": cpu}, f)
     return out
 
 
@@ -85,6 +94,9 @@ def figures(path):
     t = c["wall_s"]
     if c["solver"] == "interFoam":
         with open(os.path.join(path, "run_info.json")) as f:
+            t = json.load(f).get("cpu_s", t)
+    elif os.path.isfile(os.path.join(path, "speed_vs_error.json")):
+        with open(os.path.join(path, "speed_vs_error.json")) as f:
             t = json.load(f).get("cpu_s", t)
     return {"path": os.path.abspath(path), "label": compare.label_of(path), "angle": mean("repose_angle_deg"),
             "layer": mean("flowing_layer_m"), "surface_velocity": mean("surface_velocity_max_m_s"),
@@ -155,16 +167,27 @@ def main():
     p.add_argument("--threads", type=int, default=1)
     p.add_argument("--set", action="append", default=[])
     p.add_argument("--rerun", action="store_true")
+    p.add_argument("--slab-cells", type=int, default=None,
+                   help="periodic drum: drum.length = this many cells at every resolution (default: the case's length)")
     a = p.parse_args()
     ladder = [int(x) for x in a.ladder.split(",") if x]
     floats = [int(x) for x in a.float.split(",") if x]
     os.makedirs(os.path.join(a.out, "runs"), exist_ok=True)
     name = os.path.splitext(os.path.basename(a.case))[0]
     jobs = [(n, "double") for n in ladder] + [(n, "float") for n in floats]
+    radius = None
+    if a.slab_cells:
+        with open(os.path.join(ROOT, "cases", "default.toml"), "rb") as f:
+            radius = tomllib.load(f)["drum"]["radius"]
+        with open(a.case, "rb") as f:
+            radius = tomllib.load(f).get("drum", {}).get("radius", radius)
+        for s in a.set:
+            if s.startswith("drum.radius="):
+                radius = float(s.split("=", 1)[1])
     runs = {}
     for n, prec in jobs:
         runs[(n, prec)] = run_lbm(a.case, n, prec, os.path.join(a.out, "runs", f"{name}_{n}_{prec}"), a.threads, a.set,
-                                  a.rerun)
+                                  a.rerun, a.slab_cells, radius)
     result = {"case": os.path.abspath(a.case), "sets": a.set, "threads": a.threads, "mode": a.exact or "drum"}
 
     if a.exact == "bagnold":
@@ -173,7 +196,11 @@ def main():
         for (n, prec), d in runs.items():
             with open(os.path.join(d, "summary.json")) as f:
                 s = json.load(f)
-            pts.append({"cells_across": n, "precision": prec, "wall_s": s["wall_s"], "steps": s["steps"],
+            cpu = s["wall_s"]
+            if os.path.isfile(os.path.join(d, "speed_vs_error.json")):
+                with open(os.path.join(d, "speed_vs_error.json")) as f:
+                    cpu = json.load(f).get("cpu_s", cpu)
+            pts.append({"cells_across": n, "precision": prec, "wall_s": s["wall_s"], "cpu_s": cpu, "steps": s["steps"],
                         "surface_velocity_m_s": s["surface_velocity_m_s"],
                         "error": abs(s["surface_velocity_m_s"] - exact) / exact})
         result.update({"exact_surface_velocity_m_s": exact, "points": pts})
@@ -185,11 +212,11 @@ def main():
         for prec, mk in (("double", "o-"), ("float", "s--")):
             q = sorted((x for x in pts if x["precision"] == prec), key=lambda x: x["cells_across"])
             if q:
-                ax.loglog([x["wall_s"] for x in q], [x["error"] for x in q], mk, label=f"lbm_drum {prec}")
+                ax.loglog([x["cpu_s"] for x in q], [x["error"] for x in q], mk, label=f"lbm_drum {prec}")
                 for x in q:
-                    ax.annotate(str(x["cells_across"]), (x["wall_s"], x["error"]), fontsize=7,
+                    ax.annotate(str(x["cells_across"]), (x["cpu_s"], x["error"]), fontsize=7,
                                 textcoords="offset points", xytext=(4, 4))
-        ax.set_xlabel("wall time (s)")
+        ax.set_xlabel("CPU time (s), one core")
         ax.set_ylabel("surface velocity error against Bagnold (relative)")
         ax.set_title(f"{name}: error against wall time (cells across the depth)", fontsize=9)
         ax.grid(True, which="both", lw=0.3)
@@ -197,10 +224,10 @@ def main():
         fig.tight_layout()
         fig.savefig(os.path.join(a.out, "speed_vs_error.png"), dpi=110)
         md = [f"# {name}: error against wall time", "", f"Exact surface velocity {exact:.5f} m/s (Bagnold).", "",
-              "| cells across depth | precision | steps | wall (s) | surface velocity (m/s) | error |",
+              "| cells across depth | precision | steps | CPU (s) | surface velocity (m/s) | error |",
               "| --- | --- | --- | --- | --- | --- |"]
         for x in sorted(pts, key=lambda x: (x["precision"], x["cells_across"])):
-            md.append(f"| {x['cells_across']} | {x['precision']} | {x['steps']} | {x['wall_s']:.1f} | "
+            md.append(f"| {x['cells_across']} | {x['precision']} | {x['steps']} | {x['cpu_s']:.1f} | "
                       f"{x['surface_velocity_m_s']:.5f} | {x['error']:.2e} |")
         md += ["", "Observed orders (double, between successive resolutions): " + ", ".join(f"{o:.2f}" for o in orders)]
     else:
@@ -250,7 +277,7 @@ def main():
                 if f.get("errors_own") and f["errors_own"][e]:
                     ax.loglog([f["time_s"]], [f["errors_own"][e]], "^", ms=7,
                               label=f"{f['label']} vs its own finest")
-            ax.set_xlabel("wall time (s), 1 core per run")
+            ax.set_xlabel("CPU time (s), one core per run")
             ax.set_ylabel(lab)
             ax.grid(True, which="both", lw=0.3)
         axes[0].legend(fontsize=6)
@@ -258,7 +285,7 @@ def main():
         fig.tight_layout()
         fig.savefig(os.path.join(a.out, "speed_vs_error.png"), dpi=110)
         md = [f"# {name}: error against wall time", "", f"Reference: {result['reference']}.", "",
-              "| run | cells | wall (s) | angle (deg) | layer (mm) | angle error (deg) | layer error | profile error |",
+              "| run | cells | CPU (s) | angle (deg) | layer (mm) | angle error (deg) | layer error | profile error |",
               "| --- | --- | --- | --- | --- | --- | --- | --- |"]
 
         def r(x, f):
