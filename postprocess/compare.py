@@ -156,6 +156,10 @@ def main():
         if pr["depth_m"]:
             ax.plot(np.array(pr["u_parallel_m_s"]), 1e3 * np.array(pr["depth_m"]), "-", color=colours[k % len(colours)],
                     label=m["label"])
+    if ref["axis_to_surface_m"] is not None:  # solid-body rotation on the first run's axis line
+        d = np.linspace(0, R - ref["axis_to_surface_m"], 50)
+        ax.plot(abs(ref["omega_rad_s"]) * (ref["axis_to_surface_m"] + d), 1e3 * d, "k--", lw=0.7,
+                label="solid-body rotation, omega r")
     ax.axvline(0, color="k", lw=0.5)
     ax.invert_yaxis()
     ax.set_xlabel("velocity along the surface (m/s)")

@@ -13,7 +13,8 @@ All lengths are measured in grid cells of the section (h) and returned in SI.
 - Along the line through the axis perpendicular to that line (sampled every 0.1 cell, bilinear in
   fill and in the fill-weighted velocity): the surface is where the line meets fill = 1/2; the
   flowing-layer thickness is the depth below it at which the velocity component along the surface
-  changes sign; the surface velocity is the largest speed within one cell of the surface.
+  changes sign; the surface velocity is the largest speed within one cell of the surface. The
+  profile (every half cell) runs from the surface through the layer and the bed to the wall.
 - Flux balance: the downslope grain flux of the layer over the kinematic value
   omega (R^2 - r_b^2) / 2 of a bed turning rigidly below it (1 in a steady rolling drum).
 - Regime: see regime() below.
@@ -161,6 +162,20 @@ def _axis_line(sec, slope, b, cx, cy, R):
             flux += 0.5 * (prev_flux + fu) * (depth - prev_depth)
         prev_depth, prev_flux = depth, fu
         k += 1
+    # The profile goes on below the layer's base through the bed to the wall (the plug).
+    if found:
+        k = int(round((start + 10 + layer) / STEP)) + 1
+        while True:
+            depth = -10 - start + k * STEP
+            if depth > 2 * R:
+                break
+            v = sample(start + depth)
+            if v is None:
+                break
+            if k % 5 == 0 and v[0] > 0.05:
+                prof_d.append(depth * h)
+                prof_u.append((v[1] * tx + v[2] * ty) / v[0])
+            k += 1
     axis_to_surface = s0 + start
     res = {
         "flowing_layer_m": layer * h if found else None,
