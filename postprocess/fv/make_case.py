@@ -24,8 +24,8 @@ Variants of the grain viscosity (P0: the reference pressure, stated in drum.json
                    n = 1 (mu(I) at P0 linearised at small I), nu0 = nu_max
   mu_i             the pressure-dependent mu(I) of the reference paper, for a compiled viscosity
                    library (not part of Debian's OpenFOAM): writes `libs (LIB)` in controlDict and
-                   the model's coefficients (--mu-i-model, --mu-i-lib name them; keys in
-                   docs/fv-comparison.md)
+                   the model's coefficients in the keys of OpenFOAM-muI (libviscositymuI, model
+                   muI; --mu-i-model, --mu-i-lib rename them; docs/fv-comparison.md)
 P0 defaults to the bed's mean hydrostatic pressure at rest, phi rho_p g H / 2 with H the bed's
 depth at the drum's lowest point (--p0 overrides).
 
@@ -233,7 +233,7 @@ def main():
     p.add_argument("--max-dt", type=float, default=1e-4, help="largest time step, s (the paper's 1e-4)")
     p.add_argument("--max-co", type=float, default=0.5, help="largest Courant number")
     p.add_argument("--mu-i-model", default="muI", help="mu_i: the transportModel name of the library")
-    p.add_argument("--mu-i-lib", default="libmuIViscosity.so", help="mu_i: the library to load")
+    p.add_argument("--mu-i-lib", default="libviscositymuI.so", help="mu_i: the library to load")
     p.add_argument("--overwrite", action="store_true", help="replace an existing OUTDIR")
     a = p.parse_args()
 
@@ -314,24 +314,33 @@ def main():
     }}"""
         info.update({"tau0_m2_s2": tau0, "k_m2_s": k, "n": 1})
     else:  # mu_i: a compiled library's model
+        # Keys of the OpenFOAM-muI library (github.com/alexjarosch/OpenFOAM-muI, libviscositymuI, model
+        # muI): nu = max(min(mu(I) peff / (2 rhog ||D||), nuMax), nuMin), I = 2 dg ||D|| / sqrt(peff / rhog),
+        # peff = max(p - rhoAir g.h, pMin). Its one density rhog is set to the bulk density phi rho_p
+        # (the stress scale of nu, as in the paper) and dg to d / sqrt(phi), so that its I equals
+        # lbm_drum's d gammadot / sqrt(P / rho_p).
+        phi = float(m["phi"])
         libs = f'libs ("{a.mu_i_lib}");\n'
         grains = f"""    transportModel  {a.mu_i_model};
     {a.mu_i_model}Coeffs
     {{
-        // The pressure-dependent mu(I) law of the reference paper (eq. 5-6):
-        // nu = min(mu(I) p / (rhob gammadot), nuMax), mu(I) = mus + (mud - mus) / (1 + I0 / I),
-        // I = dg gammadot / sqrt(p / rhog); p is the library's pressure field, clipped at pMin.
+        // The pressure-dependent mu(I) law of the reference paper (eq. 5-6), for a compiled library:
+        // nu = min(mu(I) p / (phi rho_p gammadot), nuMax), mu(I) = mus + (mud - mus) / (1 + I0 / I),
+        // I = d gammadot / sqrt(p / rho_p). rhog = phi rho_p, dg = d / sqrt(phi) (see make_case.py).
         mus             {float(m['mu_s']):.8g};
         mud             {float(m['mu_m']):.8g};
         I0              {float(m['I0']):.8g};
-        dg              {float(m['d']):.8g};
-        rhog            {float(m['rho_p']):.8g};
-        rhob            {rho_b:.8g};
+        dg              {float(m['d']) / math.sqrt(phi):.8g};
+        rhog            {rho_b:.8g};
         nuMax           {nu_max:.8g};
-        nuMin           1e-6;
-        pMin            1e-3;
+        nuMin           1e-05;
+        pMin            1.0;
+        rmHydAirP       true;
+        rhoAir          {AIR_RHO};
+        alphaSmall      0.01;
     }}"""
-        info.update({"library": a.mu_i_lib, "model": a.mu_i_model})
+        info.update({"library": a.mu_i_lib, "model": a.mu_i_model, "rhog_kg_m3": rho_b,
+                     "dg_m": float(m["d"]) / math.sqrt(phi)})
 
     write(f"{o}/constant/transportProperties", "dictionary", "constant", "transportProperties", f"""
 phases (grains air);

@@ -86,7 +86,7 @@ class FvCase(unittest.TestCase):
                 self.assertRegex(tp, r"tau0\s+[0-9.e+-]+;")
             else:
                 self.assertIn("muICoeffs", tp)
-                self.assertIn('libs ("libmuIViscosity.so");', read(os.path.join(d, "system", "controlDict")))
+                self.assertIn('libs ("libviscositymuI.so");', read(os.path.join(d, "system", "controlDict")))
                 continue  # needs a library Debian's OpenFOAM does not have
             r = subprocess.run(["sh", RUN, d], capture_output=True, text=True)
             self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
