@@ -156,6 +156,7 @@ def _axis_line(sec, slope, b, cx, cy, R):
                 layer = base
                 flux += 0.5 * prev_flux * (base - prev_depth)
                 found = True
+                k_base = k
                 break
             prev_u = up
         if k > 0:
@@ -164,7 +165,7 @@ def _axis_line(sec, slope, b, cx, cy, R):
         k += 1
     # The profile goes on below the layer's base through the bed to the wall (the plug).
     if found:
-        k = int(round((start + 10 + layer) / STEP)) + 1
+        k = k_base + 1
         while True:
             depth = -10 - start + k * STEP
             if depth > 2 * R:
