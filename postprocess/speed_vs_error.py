@@ -51,6 +51,7 @@ import drum_metrics  # noqa: E402
 
 ROOT = os.path.normpath(os.path.join(HERE, ".."))
 EXE = os.environ.get("LBM_DRUM", os.path.join(ROOT, "build", "apps", "lbm_drum"))
+FLOAT_DRIFT_MAX = 1e-6  # numerics.mass_drift_max of the float runs (the default, 1e-8, is a double bound)
 ERRORS = (("angle", "angle error (deg)"), ("layer", "layer thickness error (relative)"),
           ("profile", "velocity profile error (RMS / u_surface)"))
 
@@ -58,6 +59,10 @@ ERRORS = (("angle", "angle error (deg)"), ("layer", "layer thickness error (rela
 def run_lbm(case, n, precision, out, threads, sets, rerun, slab_cells=None, radius=None):
     cmd = [EXE, case, "--out", out, "--overwrite", "--quiet", "--threads", str(threads),
            "--set", f"numerics.cells_across={n}", "--set", f"numerics.precision=\"{precision}\""]
+    if precision == "float" and not any(x.startswith("numerics.mass_drift_max=") for x in sets):
+        # float rounds the mass of every cell at every step: its drift over 1e5-1e6 steps is 1e-8 to
+        # 1e-7, past the default stop of 1e-8 (a double bound); 1e-6 is still a sound float bound.
+        cmd += ["--set", f"numerics.mass_drift_max={FLOAT_DRIFT_MAX}"]
     if slab_cells:  # an axially periodic drum kept the same number of cells thick at every resolution
         cmd += ["--set", f"drum.length={slab_cells * 2 * radius / n:.12g}"]
     for s in sets:
