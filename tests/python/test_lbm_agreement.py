@@ -57,6 +57,35 @@ class LbmAgreement(unittest.TestCase):
                                "run.end_time=2", "run.output_interval=0.5")
         self.compare(out, s)
 
+    def test_speed_vs_error_runs_a_ladder(self):
+        """speed_vs_error.py end to end on a tiny ladder: runs, reuse, reference, errors, chart."""
+        tmp = tempfile.mkdtemp(prefix="lbm_sve_")
+        self.addCleanup(shutil.rmtree, tmp, True)
+        script = os.path.join(ROOT, "postprocess", "speed_vs_error.py")
+        cmd = ["/usr/bin/python3", script, os.path.join(ROOT, "cases", "default.toml"), "--ladder", "16,24",
+               "--float", "16", "--slab-cells", "1", "--set", "run.end_time=1.5", "--set", "run.output_interval=0.5",
+               "--out", tmp]
+        env = dict(os.environ, LBM_DRUM=EXE)
+        r = subprocess.run(cmd, capture_output=True, text=True, env=env)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        with open(os.path.join(tmp, "speed_vs_error.json")) as f:
+            res = json.load(f)
+        pts = {(p["cells_across"], p["precision"]): p for p in res["points"]}
+        self.assertEqual(set(pts), {(16, "double"), (24, "double"), (16, "float")})
+        self.assertTrue(pts[(24, "double")]["is_reference"])
+        self.assertEqual(pts[(24, "double")]["errors"]["angle"], 0.0)
+        self.assertGreater(pts[(16, "double")]["time_s"], 0)
+        self.assertIsNotNone(pts[(16, "double")]["errors"]["angle"])
+        self.assertGreater(os.path.getsize(os.path.join(tmp, "speed_vs_error.png")), 10000)
+        # one cell thick at each resolution
+        with open(os.path.join(tmp, "runs", "default_16_double", "case.resolved.toml")) as f:
+            case = f.read()
+        self.assertIn("grid = [20, 20, 1]", case)
+        # a second call reuses the runs (nothing printed about running lbm_drum)
+        r = subprocess.run(cmd, capture_output=True, text=True, env=env)
+        self.assertEqual(r.returncode, 0)
+        self.assertNotIn("speed_vs_error: ", r.stdout)
+
 
 if __name__ == "__main__":
     unittest.main()
