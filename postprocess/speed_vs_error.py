@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Error against wall time over a ladder of resolutions: the Pareto chart of lbm_drum, with
+"""Error against CPU time over a ladder of resolutions: the Pareto chart of lbm_drum, with
 finite-volume runs on the same axes.
 
   speed_vs_error.py CASE.toml --ladder 32,48,64,96,128 [--float 64,128] --out DIR
@@ -18,14 +18,14 @@ lbm_drum output or an FV case):
 FV cases are placed twice when --fv-reference is given: against the same reference as lbm_drum
 (the model difference, which no resolution removes) and against their own finest run (their
 discretisation error, which is what a resolution ladder buys). For every FV point the table gives
-the wall time lbm_drum needs for the same error (interpolated log-log along its ladder) and the
+the CPU time lbm_drum needs for the same error (interpolated log-log along its ladder) and the
 ratio. Times are CPU seconds of single-threaded runs (the time on a core of its own, whatever else
 shared the machine): lbm_drum's measured here (its summary.json wall_s is also recorded),
 interFoam's from run_info.json (its ExecutionTime).
 
 Exact mode (--exact bagnold, the incline case): the error of the surface velocity against the
 exact Bagnold profile u_s = (2/3) (I/d) sqrt(phi g cos(theta)) h^1.5,
-I = I0 (tan(theta) - mu_s) / (mu_m - tan(theta)), per resolution, against wall time.
+I = I0 (tan(theta) - mu_s) / (mu_m - tan(theta)), per resolution, against CPU time.
 
 Writes DIR/speed_vs_error.json, DIR/speed_vs_error.png and DIR/speed_vs_error.md."""
 import argparse
@@ -126,7 +126,7 @@ def errors(f, ref):
 
 
 def time_for(points, key, level):
-    """lbm_drum's wall time for an error `level`: log-log interpolation along its Pareto front."""
+    """lbm_drum's CPU time for an error `level`: log-log interpolation along its Pareto front."""
     pts = sorted((p["time_s"], p["errors"][key]) for p in points if p["errors"][key] is not None and p["errors"][key] > 0)
     front, best = [], math.inf
     for t, e in pts:
@@ -223,12 +223,12 @@ def main():
                                 textcoords="offset points", xytext=(4, 4))
         ax.set_xlabel("CPU time (s), one core")
         ax.set_ylabel("surface velocity error against Bagnold (relative)")
-        ax.set_title(f"{name}: error against wall time (cells across the depth)", fontsize=9)
+        ax.set_title(f"{name}: error against CPU time (cells across the depth)", fontsize=9)
         ax.grid(True, which="both", lw=0.3)
         ax.legend(fontsize=8)
         fig.tight_layout()
         fig.savefig(os.path.join(a.out, "speed_vs_error.png"), dpi=110)
-        md = [f"# {name}: error against wall time", "", f"Exact surface velocity {exact:.5f} m/s (Bagnold).", "",
+        md = [f"# {name}: error against CPU time", "", f"Exact surface velocity {exact:.5f} m/s (Bagnold).", "",
               "| cells across depth | precision | steps | CPU (s) | surface velocity (m/s) | error |",
               "| --- | --- | --- | --- | --- | --- |"]
         for x in sorted(pts, key=lambda x: (x["precision"], x["cells_across"])):
@@ -265,7 +265,7 @@ def main():
                     f[key + "_lbm_time"][e] = {"lbm_s": t, "fv_s": f["time_s"],
                                                "ratio": (f["time_s"] / t) if t else None}
         result.update({"points": pts, "fv": fvs})
-        fig, axes = plt.subplots(1, 3, figsize=(14.5, 4.4))
+        fig, axes = plt.subplots(1, 3, figsize=(14.5, 5.4))
         for ax, (e, lab) in zip(axes, ERRORS):
             for prec, mk in (("double", "o-"), ("float", "s--")):
                 q = sorted((x for x in pts if x["precision"] == prec and not x["is_reference"]
@@ -285,11 +285,12 @@ def main():
             ax.set_xlabel("CPU time (s), one core per run")
             ax.set_ylabel(lab)
             ax.grid(True, which="both", lw=0.3)
-        axes[0].legend(fontsize=6)
-        fig.suptitle(f"{name}: error against wall time (reference: {ref['label']})", fontsize=9)
-        fig.tight_layout()
+        handles, labels = axes[0].get_legend_handles_labels()
+        fig.legend(handles, labels, loc="lower center", ncol=3, fontsize=7)
+        fig.suptitle(f"{name}: error against CPU time (reference: {ref['label']})", fontsize=9)
+        fig.tight_layout(rect=(0, 0.04 + 0.035 * math.ceil(len(labels) / 3), 1, 1))
         fig.savefig(os.path.join(a.out, "speed_vs_error.png"), dpi=110)
-        md = [f"# {name}: error against wall time", "", f"Reference: {result['reference']}.", "",
+        md = [f"# {name}: error against CPU time", "", f"Reference: {result['reference']}.", "",
               "| run | cells | CPU (s) | angle (deg) | layer (mm) | angle error (deg) | layer error | profile error |",
               "| --- | --- | --- | --- | --- | --- | --- | --- |"]
 
@@ -306,17 +307,20 @@ def main():
                 md.append(f"| {x['label']} against its own finest | | | | | {r(eo['angle'], '{:.3f}')} | "
                           f"{r(eo['layer'], '{:.3f}')} | {r(eo['profile'], '{:.3f}')} |")
         if fvs:
-            md += ["", "lbm_drum's wall time for the error of each FV run (log-log along its ladder; n/a: below "
-                   "its finest), and the ratio FV / lbm_drum:", "",
+            md += ["", "lbm_drum's CPU time for the error of each FV run (log-log along its Pareto front; n/a: "
+                   "below its finest; >=: its cheapest run is already closer, so the ratio is a lower bound), and "
+                   "the ratio FV / lbm_drum:", "",
                    "| FV run | against | error | FV time (s) | lbm_drum time (s) | ratio |", "| --- | --- | --- | --- | --- | --- |"]
+            cheapest = min(q["time_s"] for q in lbm_pts) if lbm_pts else None
             for f in fvs:
                 for key, what in (("errors", "lbm_drum reference"), ("errors_own", "its own finest")):
                     if key + "_lbm_time" not in f:
                         continue
                     for e, _ in ERRORS:
                         t = f[key + "_lbm_time"][e]
+                        bound = ">= " if t["lbm_s"] is not None and t["lbm_s"] == cheapest else ""
                         md.append(f"| {f['label']} | {what} | {e} {r(f[key][e], '{:.3g}')} | {r(t['fv_s'], '{:.0f}')} | "
-                                  f"{r(t['lbm_s'], '{:.1f}')} | {r(t['ratio'], '{:.0f}')} |")
+                                  f"{r(t['lbm_s'], '{:.1f}')} | {bound}{r(t['ratio'], '{:.0f}')} |")
     drum_metrics.write_json(os.path.join(a.out, "speed_vs_error.json"), result)
     with open(os.path.join(a.out, "speed_vs_error.md"), "w") as f:
         f.write("\n".join(md) + "\n")
