@@ -234,6 +234,7 @@ def main():
     p.add_argument("--max-co", type=float, default=0.5, help="largest Courant number")
     p.add_argument("--mu-i-model", default="muI", help="mu_i: the transportModel name of the library")
     p.add_argument("--mu-i-lib", default="libviscositymuI.so", help="mu_i: the library to load")
+    p.add_argument("--ranks", type=int, default=2, help="MPI ranks of system/decomposeParDict (fv/run.sh --np)")
     p.add_argument("--overwrite", action="store_true", help="replace an existing OUTDIR")
     a = p.parse_args()
 
@@ -561,7 +562,7 @@ PIMPLE
     nOuterCorrectors 1;
     nCorrectors     3;
     nNonOrthogonalCorrectors {1 if a.mesh == "ogrid" else 0};
-    pRefPoint       (0 {0.9 * R:.10g} 0);
+    pRefPoint       ({0.37 * h:.10g} {0.9 * R:.10g} {0.37 * L / nz:.10g});  // in the air, off any cell face
     pRefValue       0;
 }}
 
@@ -571,6 +572,16 @@ relaxationFactors
     {{
         ".*"        1;
     }}
+}}
+""")
+    write(f"{o}/system/decomposeParDict", "dictionary", "system", "decomposeParDict", f"""
+// fv/run.sh OUTDIR --np N sets numberOfSubdomains and n to N.
+numberOfSubdomains {a.ranks};
+method          simple;
+simpleCoeffs
+{{
+    n               ({a.ranks} 1 1);
+    delta           0.001;
 }}
 """)
     steps = ["blockMesh"]

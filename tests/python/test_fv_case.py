@@ -72,6 +72,22 @@ class FvCase(unittest.TestCase):
         gd, nu = pts[-1]
         self.assertLess(nu, 1e-2)
 
+    def test_two_mpi_ranks(self):
+        d = os.path.join(self.tmp, "ranks")
+        r = make(ROLLING, d, "--variant", "newtonian", "--cells-across", "24", "--end-time", "0.01",
+                 "--write-interval", "0.01")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        r = subprocess.run(["sh", RUN, d, "--np", "2"], capture_output=True, text=True)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        info = json.loads(read(os.path.join(d, "run_info.json")))
+        self.assertEqual(info["ranks"], 2)
+        self.assertTrue(os.path.isdir(os.path.join(d, "processor1")))
+        m = drum_metrics.metrics(d)  # the reconstructed time folder
+        self.assertAlmostEqual(m["time_s"], 0.01)
+        bad = subprocess.run(["sh", RUN, d, "--nprocs", "2"], capture_output=True, text=True)
+        self.assertEqual(bad.returncode, 2)
+        self.assertIn("unknown option --nprocs", bad.stderr)
+
     def test_every_variant_and_mesh_is_written(self):
         for variant in ("newtonian", "herschel_bulkley", "mu_i"):
             d = os.path.join(self.tmp, variant)
