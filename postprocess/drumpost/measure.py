@@ -125,20 +125,23 @@ def _axis_line(sec, slope, b, cx, cy, R):
             start = depth
             break
         depth += STEP
+    def line(k):
+        """(k, depth below the surface, sample or None) for the samples from k on, down to 2 R."""
+        while True:
+            depth = -10 - start + k * STEP
+            if depth > 2 * R:
+                return
+            yield k, depth, sample(start + depth)
+            k += 1
+
     found = False
     flux, prev_depth, prev_flux, prev_u, direction = 0.0, -10 - start, 0.0, 0.0, 0.0
-    layer, speed = 0.0, 0.0
+    layer, speed, k_base = 0.0, 0.0, 0
     prof_d, prof_u = [], []
-    k = 0
-    while True:
-        depth = -10 - start + k * STEP
-        if depth > 2 * R:
-            break
-        v = sample(start + depth)
+    for k, depth, v in line(0):
         if v is None:
             if depth > 0:
                 break
-            k += 1
             continue
         phi, fux, fuy = v
         fu = fux * tx + fuy * ty
@@ -155,28 +158,20 @@ def _axis_line(sec, slope, b, cx, cy, R):
                 base = prev_depth + STEP * prev_u / (prev_u - up)
                 layer = base
                 flux += 0.5 * prev_flux * (base - prev_depth)
-                found = True
-                k_base = k
+                found, k_base = True, k
                 break
             prev_u = up
         if k > 0:
             flux += 0.5 * (prev_flux + fu) * (depth - prev_depth)
         prev_depth, prev_flux = depth, fu
-        k += 1
     # The profile goes on below the layer's base through the bed to the wall (the plug).
     if found:
-        k = k_base + 1
-        while True:
-            depth = -10 - start + k * STEP
-            if depth > 2 * R:
-                break
-            v = sample(start + depth)
+        for k, depth, v in line(k_base + 1):
             if v is None:
                 break
             if k % 5 == 0 and v[0] > 0.05:
                 prof_d.append(depth * h)
                 prof_u.append((v[1] * tx + v[2] * ty) / v[0])
-            k += 1
     axis_to_surface = s0 + start
     res = {
         "flowing_layer_m": layer * h if found else None,
