@@ -26,7 +26,7 @@ class SyntheticFlatSurface(unittest.TestCase):
         cls.tmp = tempfile.mkdtemp(prefix="lbm_drum_metrics_")
         cls.meshes = {}
         if shutil.which("blockMesh") is None:
-            raise unittest.SkipTest("OpenFOAM missing")  # reported as an error below
+            raise AssertionError("blockMesh not found: Debian's openfoam package is needed (make test installs it)")
         for mesh in ("staircase", "ogrid"):
             d = os.path.join(cls.tmp, f"foam_{mesh}")
             synthetic.make_mesh(d, mesh, N)
