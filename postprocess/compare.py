@@ -18,6 +18,7 @@ import json
 import math
 import os
 import sys
+import tomllib
 
 import matplotlib
 
@@ -58,12 +59,10 @@ def cost(path):
 
 def _threads(path):
     try:
-        for line in open(os.path.join(path, "run_info.toml")):
-            if line.split("=")[0].strip() == "threads":
-                return int(line.split("=")[1].split("#")[0])
-    except (OSError, ValueError):
-        pass
-    return None
+        with open(os.path.join(path, "run_info.toml"), "rb") as f:
+            return tomllib.load(f).get("threads")
+    except (OSError, tomllib.TOMLDecodeError):
+        return None
 
 
 def label_of(path, meta_label=None):

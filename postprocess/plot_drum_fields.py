@@ -3,54 +3,21 @@
 plot_drum_fields.py OUTDIR [OUTDIR ...] --png FILE [--time T]
 
 Each OUTDIR is an lbm_drum output directory. The snapshot is the one of the .pvd series nearest
-to T (the last one by default), read with VTK's own reader; the fields are averaged along the
-drum axis (z). The speed is drawn where the fill exceeds 0.05, with the velocity as arrows."""
+to T (the last one by default), read with VTK's own reader (drumpost/lbm_output.py); the fields
+are averaged along the drum axis (z) over the cells between the end walls. The speed is drawn
+where the fill exceeds 0.05, with the velocity as arrows."""
 import argparse
-import glob
 import os
-import xml.etree.ElementTree as ET
+import sys
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-import vtk  # noqa: E402
-from vtk.util.numpy_support import vtk_to_numpy  # noqa: E402
 
-
-def snapshot(outdir, time):
-    """(time, path) of the .pvd entry nearest to `time` (None: the last)."""
-    pvd = glob.glob(os.path.join(outdir, "*.pvd"))
-    if not pvd:
-        raise SystemExit(f"{outdir}: no .pvd series (is it an lbm_drum output directory?)")
-    entries = [(float(e.get("timestep")), e.get("file")) for e in ET.parse(pvd[0]).getroot().iter("DataSet")]
-    if not entries:
-        raise SystemExit(f"{pvd[0]}: no snapshots")
-    t, f = entries[-1] if time is None else min(entries, key=lambda e: abs(e[0] - time))
-    return t, os.path.join(outdir, f)
-
-
-def fields(path):
-    r = vtk.vtkXMLImageDataReader()
-    r.SetFileName(path)
-    r.Update()
-    im = r.GetOutput()
-    nx, ny, nz = [max(1, d - 1) for d in im.GetDimensions()]
-    o, s = im.GetOrigin(), im.GetSpacing()
-    cd = im.GetCellData()
-    fill = vtk_to_numpy(cd.GetArray("fill")).reshape(nz, ny, nx).mean(0)
-    u = vtk_to_numpy(cd.GetArray("velocity")).reshape(nz, ny, nx, 3).mean(0)
-    extent = [o[0], o[0] + nx * s[0], o[1], o[1] + ny * s[1]]
-    return fill, u, extent
-
-
-def radius(outdir):
-    for line in open(os.path.join(outdir, "case.resolved.toml")):
-        key = line.split("#")[0].split("=")
-        if len(key) == 2 and key[0].strip() == "radius":
-            return float(key[1])
-    return None
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from drumpost import lbm_output  # noqa: E402
 
 
 def main():
@@ -62,8 +29,11 @@ def main():
     a = p.parse_args()
     fig, axes = plt.subplots(len(a.dirs), 2, figsize=(9.5, 4.1 * len(a.dirs)), squeeze=False)
     for k, d in enumerate(a.dirs):
-        t, path = snapshot(d, a.time)
-        fill, u, ext = fields(path)
+        if not lbm_output.is_output_dir(d):
+            raise SystemExit(f"{d}: not an lbm_drum output directory (case.resolved.toml and a .pvd series)")
+        sec = lbm_output.read(d, a.time)
+        t, fill, ext, R = sec.time, sec.fill, sec.extent(), sec.radius
+        u = np.stack(sec.velocity(), axis=-1)
         speed = np.hypot(u[..., 0], u[..., 1])
         label = a.labels[k] if a.labels and k < len(a.labels) else os.path.basename(os.path.normpath(d))
         im0 = axes[k][0].imshow(fill, origin="lower", extent=ext, cmap="copper", vmin=0, vmax=1)
@@ -78,13 +48,11 @@ def main():
         mask = fill[::step, ::step] > 0.5
         axes[k][1].quiver(X[mask], Y[mask], u[::step, ::step, 0][mask], u[::step, ::step, 1][mask], color="w",
                           width=0.003)
-        R = radius(d)
         for ax, what in zip(axes[k], ("fill", "speed")):
             ax.set_aspect("equal")
             ax.set_xlabel("x (m)")
             ax.set_ylabel("y (m)")
-            if R:
-                ax.add_patch(plt.Circle((0, 0), R, fill=False, color="k", lw=0.8))
+            ax.add_patch(plt.Circle(sec.centre, R, fill=False, color="k", lw=0.8))
             ax.set_title(f"{label}: {what} at t = {t:.2f} s", fontsize=10)
     fig.tight_layout()
     fig.savefig(a.png, dpi=90)

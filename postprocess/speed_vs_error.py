@@ -36,7 +36,6 @@ import resource
 import shlex
 import subprocess
 import sys
-import tomllib
 
 import matplotlib
 
@@ -48,6 +47,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import compare  # noqa: E402
 import drum_metrics  # noqa: E402
+from drumpost import case as drum_case  # noqa: E402
 
 ROOT = os.path.normpath(os.path.join(HERE, ".."))
 EXE = os.environ.get("LBM_DRUM", os.path.join(ROOT, "build", "apps", "lbm_drum"))
@@ -145,15 +145,8 @@ def time_for(points, key, level):
 
 
 def bagnold(case_path, sets):
-    with open(os.path.join(ROOT, "cases", "default.toml"), "rb") as f:
-        c = tomllib.load(f)
-    with open(case_path, "rb") as f:
-        for s, kv in tomllib.load(f).items():
-            c[s].update(kv)
-    for s in sets:
-        k, v = s.split("=", 1)
-        sec, key = k.split(".", 1)
-        c[sec][key] = tomllib.loads(f"v = {v}")["v"]
+    """The exact Bagnold surface velocity of an incline case, m/s."""
+    c = drum_case.load(case_path, sets)
     m, th = c["material"], math.radians(float(c["scene"]["incline_deg"]))
     I = m["I0"] * (math.tan(th) - m["mu_s"]) / (m["mu_m"] - math.tan(th))
     return (2 / 3) * (I / m["d"]) * math.sqrt(m["phi"] * c["scene"]["gravity"] * math.cos(th)) * c["scene"]["depth"] ** 1.5
@@ -180,15 +173,12 @@ def main():
     os.makedirs(os.path.join(a.out, "runs"), exist_ok=True)
     name = os.path.splitext(os.path.basename(a.case))[0]
     jobs = [(n, "double") for n in ladder] + [(n, "float") for n in floats]
-    radius = None
-    if a.slab_cells:
-        with open(os.path.join(ROOT, "cases", "default.toml"), "rb") as f:
-            radius = tomllib.load(f)["drum"]["radius"]
-        with open(a.case, "rb") as f:
-            radius = tomllib.load(f).get("drum", {}).get("radius", radius)
-        for s in a.set:
-            if s.startswith("drum.radius="):
-                radius = float(s.split("=", 1)[1])
+    try:
+        resolved = drum_case.load(a.case, a.set)
+    except drum_case.CaseError as e:
+        print(f"speed_vs_error.py: {e}", file=sys.stderr)
+        sys.exit(2)
+    radius = float(resolved["drum"]["radius"])
     runs = {}
     for n, prec in jobs:
         runs[(n, prec)] = run_lbm(a.case, n, prec, os.path.join(a.out, "runs", f"{name}_{n}_{prec}"), a.threads, a.set,

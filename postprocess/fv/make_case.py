@@ -3,7 +3,7 @@
 case file: make_case.py CASE.toml OUTDIR --variant V [--mesh ogrid|staircase] [--set key=value]...
 
 The drum, fill, omega, spin-up and material come from CASE.toml over lbm_drum's default case
-(cases/default.toml); --set overrides a key as in lbm_drum. The phases are `grains` (bulk density
+(cases/default.toml, drumpost/case.py); --set overrides a key as in lbm_drum. The phases are `grains` (bulk density
 phi rho_p) and `air`; gravity is -y; the wall turns with rotatingWallVelocity (omega ramped over
 drum.spin_up); the bed at rest is set by setFields (a flat bed holding the fill fraction).
 
@@ -35,11 +35,12 @@ import argparse
 import json
 import math
 import os
+import shutil
 import sys
-import tomllib
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-DEFAULT_CASE = os.path.join(HERE, "..", "..", "cases", "default.toml")
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from drumpost import case as drum_case  # noqa: E402
+
 VARIANTS = ("mu_i_const_p", "newtonian", "herschel_bulkley", "mu_i")
 AIR_NU, AIR_RHO = 1.48e-5, 1.2
 
@@ -60,34 +61,6 @@ FoamFile
 def fail(msg):
     print(f"make_case.py: {msg}", file=sys.stderr)
     sys.exit(2)
-
-
-def load_case(path, sets):
-    with open(DEFAULT_CASE, "rb") as f:
-        case = tomllib.load(f)
-    try:
-        with open(path, "rb") as f:
-            user = tomllib.load(f)
-    except OSError as e:
-        fail(f"{path}: cannot read ({e.strerror})")
-    except tomllib.TOMLDecodeError as e:
-        fail(f"{path}: {e}")
-    for sec, keys in user.items():
-        if sec not in case or not isinstance(keys, dict):
-            fail(f"{path}: unknown section [{sec}] (accepted: {', '.join(sorted(case))})")
-        for k, v in keys.items():
-            if k not in case[sec]:
-                fail(f"{path}: unknown key {sec}.{k} (accepted in [{sec}]: {', '.join(sorted(case[sec]))})")
-            case[sec][k] = v
-    for s in sets:
-        if "=" not in s or "." not in s.split("=")[0]:
-            fail(f"--set {s}: expected section.key=value")
-        key, val = s.split("=", 1)
-        sec, k = key.split(".", 1)
-        if sec not in case or k not in case[sec]:
-            fail(f"--set {s}: unknown key {key}")
-        case[sec][k] = tomllib.loads(f"v = {val}")["v"] if not val.isidentifier() else val
-    return case
 
 
 def bed_height(R, fill):
@@ -238,7 +211,10 @@ def main():
     p.add_argument("--overwrite", action="store_true", help="replace an existing OUTDIR")
     a = p.parse_args()
 
-    case = load_case(a.case, a.set)
+    try:
+        case = drum_case.load(a.case, a.set)
+    except drum_case.CaseError as e:
+        fail(str(e))
     if case["scene"]["kind"] != "drum":
         fail(f"{a.case}: scene.kind = {case['scene']['kind']!r}: only the drum has an FV counterpart")
     d, m = case["drum"], case["material"]
@@ -252,7 +228,6 @@ def main():
     if os.path.exists(a.outdir) and os.listdir(a.outdir) and not a.overwrite:
         fail(f"{a.outdir} exists and is not empty (use --overwrite to replace it)")
     if a.overwrite and os.path.isdir(a.outdir):
-        import shutil
         shutil.rmtree(a.outdir)
     L = float(d["length"]) if not periodic else h
     nz = 1 if periodic else max(2, round(float(d["length"]) / h))
