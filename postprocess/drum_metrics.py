@@ -49,7 +49,8 @@ def metrics(path, time=None, window=False, **kw):
     if window and sec.omega != 0:
         quarter = 0.5 * math.pi / abs(sec.omega)
         ts = [t for t in available_times(path, kw.get("phase")) if sec.time - quarter - 1e-9 <= t <= sec.time + 1e-9]
-        rows = [measure.measure(load(path, t, **kw)) for t in ts]
+        # the section already read stands for its own time
+        rows = [measure.measure(sec if t == sec.time else load(path, t, **kw)) for t in ts]
         recent = [r["repose_angle_deg"] for r in rows if r["repose_angle_deg"] is not None]
         win = {"times_s": ts, "quarter_revolution_s": quarter}
         for k in KEYS:
