@@ -51,10 +51,10 @@ endif()
 # (lbm_drum output and OpenFOAM cases), against the solver's own figures, and the interFoam case
 # writer end to end (needs Debian's openfoam, which make test installs). Not in the sanitizer build.
 if(NOT LBM_SANITIZE)
-  foreach(py drum_metrics fv_case lbm_agreement reports)
+  foreach(py drum_metrics fv_case lbm_agreement reports bench)
     add_test(NAME Python.${py} COMMAND /usr/bin/python3 -m unittest -v test_${py}
              WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
     set_tests_properties(Python.${py} PROPERTIES LABELS "python"
-      ENVIRONMENT "LBM_DRUM=$<TARGET_FILE:lbm_drum>;OMP_NUM_THREADS=1;WM_PROJECT_DIR=/usr/share/openfoam;PYTHONDONTWRITEBYTECODE=1")
+      ENVIRONMENT "LBM_DRUM=$<TARGET_FILE:lbm_drum>;LBM_BENCH=$<TARGET_FILE:lbm_bench>;OMP_NUM_THREADS=1;WM_PROJECT_DIR=/usr/share/openfoam;PYTHONDONTWRITEBYTECODE=1")
   endforeach()
 endif()

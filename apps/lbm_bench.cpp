@@ -1,0 +1,171 @@
+// lbm_bench: this machine's memory bandwidth (a STREAM-style triad) and the throughput of each
+// kernel variant on a periodic box, measured in one run (../shared/design/contract.md, lbm_bench).
+//
+//   lbm_bench [--json FILE] [--size N] [--threads N] [--precision float|double|both] [--model NAME]
+//
+// MLUPS counts every cell of the box; bytes_per_cell is the minimum memory traffic of one cell update
+// of that variant (the STREAM convention: what the kernel must read and write, no write-allocate), and
+// roofline_fraction = MLUPS x bytes_per_cell / triad bandwidth. Each figure is the best of --repeat
+// timed repetitions after a warm-up. Benchmarks, not tests: nothing here asserts a speed.
+#include <omp.h>
+
+#include <fmt/format.h>
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "lbm/core/aligned_buffer.hpp"
+#include "lbm/rheology/mu_i.hpp"
+#include "lbm/rheology/newtonian.hpp"
+#include "lbm/solver/lattice_solver.hpp"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+/// STREAM triad a = b + s c over three arrays of `mib` MiB each (first-touch by the same threads),
+/// GB/s counted as 3 x 8 bytes per element (no write-allocate), best of `repeat`.
+double stream_triad(std::size_t mib, int repeat) {
+  const std::size_t n = mib * (std::size_t(1) << 20) / sizeof(double);
+  lbm::AlignedBuffer<double> a(n), b(n), c(n);
+  double* pa = a.data();
+  double* pb = b.data();
+  double* pc = c.data();
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) pa[i] = 0.0, pb[i] = 1.0, pc[i] = 2.0;
+  double best = std::numeric_limits<double>::infinity();
+  for (int r = 0; r <= repeat; ++r) {
+    const auto t0 = Clock::now();
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) pa[i] = pb[i] + 3.0 * pc[i];
+    const double t = seconds_since(t0);
+    if (r > 0) best = std::min(best, t);  // the first pass warms up
+  }
+  if (pa[n / 2] != 7.0) std::fprintf(stderr, "lbm_bench: triad check failed\n");
+  return 3.0 * double(n) * sizeof(double) / best / 1e9;
+}
+
+struct Result {
+  std::string name, precision;
+  long cells = 0;
+  double mlups = 0;
+  int bytes_per_cell = 0;
+  double roofline = 0;
+};
+
+/// A periodic box of N^3 cells with a small random flow, stepped `steps` times per repetition.
+template <class T, class Rheology>
+Result bench_kernel(const std::string& name, Rheology rheology, int N, int repeat, int bytes_extra) {
+  lbm::SolverSetup s;
+  s.grid = {N, N, N};
+  s.kernel.bounds = {0.52, 1000.0, 1e-8};
+  s.kernel.ay = -1e-5;
+  lbm::LatticeSolver<T, lbm::TRT, Rheology> solver(s, lbm::TRT{}, rheology);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-0.01, 0.01);
+  solver.initialise([&](int, int, int) { return lbm::Macro{1.0 + 0.1 * u(rng), u(rng), u(rng), u(rng)}; });
+  const long cells = long(N) * N * N;
+  // Enough steps for about 0.3 s per repetition at ~50 MLUPS.
+  const long steps = std::clamp(15'000'000L / cells, 2L, 2000L);
+  solver.run(2);
+  double best = std::numeric_limits<double>::infinity();
+  for (int r = 0; r < repeat; ++r) {
+    const auto t0 = Clock::now();
+    solver.run(steps);
+    best = std::min(best, seconds_since(t0));
+  }
+  Result res;
+  res.name = name;
+  res.precision = sizeof(T) == 8 ? "double" : "float";
+  res.cells = cells;
+  res.mlups = double(cells) * double(steps) / best / 1e6;
+  // Two-lattice (A-B) pull scheme: 19 populations read, 19 written, one flag byte read.
+  res.bytes_per_cell = 2 * 19 * int(sizeof(T)) + 1 + bytes_extra;
+  return res;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"lbm_bench: memory bandwidth and kernel throughput in one run"};
+  std::string json, precision = "both", model = "all";
+  int size = 96, threads = 0, repeat = 5;
+  std::size_t triad_mib = 512;
+  app.add_option("--json", json, "write the results as JSON to this file");
+  app.add_option("--size", size, "edge of the periodic box, cells")->check(CLI::Range(8, 1024))->capture_default_str();
+  app.add_option("--threads", threads, "OpenMP threads (0: OMP_NUM_THREADS or all cores)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--precision", precision, "float, double or both")
+      ->check(CLI::IsMember({"float", "double", "both"}))
+      ->capture_default_str();
+  app.add_option("--model", model, "trt, trt_mu_i or all")
+      ->check(CLI::IsMember({"trt", "trt_mu_i", "all"}))
+      ->capture_default_str();
+  app.add_option("--repeat", repeat, "timed repetitions (the best counts)")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  app.add_option("--triad-mib", triad_mib, "MiB per triad array (far above the caches)")
+      ->check(CLI::Range(1, 8192))
+      ->capture_default_str();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  if (threads > 0) omp_set_num_threads(threads);
+  threads = omp_get_max_threads();
+
+  const double triad = stream_triad(triad_mib, repeat);
+  fmt::print("lbm_bench: {} threads, STREAM triad {:.1f} GB/s (3 x {} MiB, best of {})\n", threads, triad, triad_mib,
+             repeat);
+  std::vector<Result> results;
+  lbm::MuI mu;
+  mu.d = 0.35, mu.rho_p = 1 / 0.6;
+  const lbm::Newtonian newtonian{(0.8 - 0.5) / 3};
+  for (const char* p : {"double", "float"}) {
+    if (precision != "both" && precision != p) continue;
+    const bool dbl = std::string(p) == "double";
+    if (model == "all" || model == "trt")
+      results.push_back(dbl ? bench_kernel<double>("trt", newtonian, size, repeat, 0)
+                            : bench_kernel<float>("trt", newtonian, size, repeat, 0));
+    if (model == "all" || model == "trt_mu_i")
+      results.push_back(dbl ? bench_kernel<double>("trt_mu_i", mu, size, repeat, 0)
+                            : bench_kernel<float>("trt_mu_i", mu, size, repeat, 0));
+  }
+  fmt::print("{:<10} {:<7} {:>9} {:>8} {:>7} {:>7} {:>9}\n", "kernel", "prec", "cells", "MLUPS", "B/cell", "GB/s",
+             "roofline");
+  for (Result& r : results) {
+    r.roofline = r.mlups * 1e6 * r.bytes_per_cell / (triad * 1e9);
+    fmt::print("{:<10} {:<7} {:>9} {:>8.1f} {:>7} {:>7.1f} {:>9.2f}\n", r.name, r.precision, r.cells, r.mlups,
+               r.bytes_per_cell, r.mlups * r.bytes_per_cell / 1e3, r.roofline);
+  }
+  if (!json.empty()) {
+    std::string s = fmt::format("{{\"stream_triad_gb_s\": {:.4f}, \"threads\": {}, \"size\": {},\n \"kernels\": [",
+                                triad, threads, size);
+    for (std::size_t k = 0; k < results.size(); ++k) {
+      const Result& r = results[k];
+      s += fmt::format(
+          "{}\n  {{\"name\": \"{}\", \"precision\": \"{}\", \"cells\": {}, \"mlups\": {:.4f}, \"mflups\": {:.4f}, "
+          "\"bytes_per_cell\": {}, \"roofline_fraction\": {:.4f}}}",
+          k ? "," : "", r.name, r.precision, r.cells, r.mlups, r.mlups, r.bytes_per_cell, r.roofline);
+    }
+    s += "]}\n";
+    const std::string tmp = json + ".tmp";
+    std::ofstream f(tmp);
+    f << s;
+    f.close();
+    if (!f || std::rename(tmp.c_str(), json.c_str()) != 0) {
+      fmt::print(stderr, "lbm_bench: cannot write {}\n", json);
+      return 1;
+    }
+  }
+  return 0;
+}

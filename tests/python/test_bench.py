@@ -1,0 +1,41 @@
+"""lbm_bench runs and writes the contract's JSON (a smoke test on a tiny box: no speed is asserted,
+speed is measured by the benchmark itself). LBM_BENCH names the executable (CTest passes it)."""
+import json
+import os
+import subprocess
+import tempfile
+import unittest
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
+EXE = os.environ.get("LBM_BENCH", os.path.join(ROOT, "build", "apps", "lbm_bench"))
+
+
+class Bench(unittest.TestCase):
+    def test_json_of_the_contract(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            out = os.path.join(tmp, "bench.json")
+            r = subprocess.run([EXE, "--size", "8", "--repeat", "1", "--triad-mib", "4", "--threads", "1", "--json", out],
+                               capture_output=True, text=True)
+            self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+            with open(out) as f:
+                j = json.load(f)
+        self.assertGreater(j["stream_triad_gb_s"], 0)
+        self.assertEqual(j["threads"], 1)
+        names = {(k["name"], k["precision"]) for k in j["kernels"]}
+        self.assertEqual(names, {(n, p) for n in ("trt", "trt_mu_i") for p in ("double", "float")})
+        for k in j["kernels"]:
+            self.assertEqual(k["cells"], 8 ** 3)
+            self.assertGreater(k["mlups"], 0)
+            self.assertEqual(k["bytes_per_cell"], 2 * 19 * (8 if k["precision"] == "double" else 4) + 1)
+            self.assertAlmostEqual(k["roofline_fraction"],
+                                   k["mlups"] * 1e6 * k["bytes_per_cell"] / (j["stream_triad_gb_s"] * 1e9), delta=1e-3)
+
+    def test_bad_option_is_refused(self):
+        r = subprocess.run([EXE, "--precision", "half"], capture_output=True, text=True)
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("half", r.stderr)
+
+
+if __name__ == "__main__":
+    unittest.main()
