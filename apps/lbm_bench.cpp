@@ -14,13 +14,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <fstream>
 #include <limits>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "lbm/core/aligned_buffer.hpp"
+#include "lbm/io/atomic_file.hpp"
 #include "lbm/rheology/mu_i.hpp"
 #include "lbm/rheology/newtonian.hpp"
 #include "lbm/solver/lattice_solver.hpp"
@@ -158,12 +158,10 @@ int main(int argc, char** argv) {
           k ? "," : "", r.name, r.precision, r.cells, r.mlups, r.mlups, r.bytes_per_cell, r.roofline);
     }
     s += "]}\n";
-    const std::string tmp = json + ".tmp";
-    std::ofstream f(tmp);
-    f << s;
-    f.close();
-    if (!f || std::rename(tmp.c_str(), json.c_str()) != 0) {
-      fmt::print(stderr, "lbm_bench: cannot write {}\n", json);
+    try {
+      lbm::write_text_atomic(json, s);
+    } catch (const lbm::Error& e) {
+      fmt::print(stderr, "lbm_bench: {}\n", e.what());
       return 1;
     }
   }

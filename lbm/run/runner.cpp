@@ -18,6 +18,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "lbm/io/atomic_file.hpp"
 #include "lbm/io/checkpoint.hpp"
 #include "lbm/io/vti_writer.hpp"
 #include "lbm/scene/drum_regime.hpp"
@@ -37,19 +38,6 @@ extern "C" void on_signal(int sig) { g_signal.store(sig); }
 bool interrupted() { return g_signal.load() != 0; }
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
-void write_text_atomic(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << text;
-    out.flush();
-    if (!out) throw Error("cannot write " + tmp.string() + " (disk full or directory not writable?)");
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) throw Error("cannot rename " + tmp.string() + " to " + path.string() + ": " + ec.message());
-}
 
 std::string jnum(double v) { return std::isfinite(v) ? fmt::format("{:.10g}", v) : "null"; }
 std::string jopt(const std::optional<double>& v) { return v ? jnum(*v) : "null"; }
