@@ -35,7 +35,7 @@ FIGS = (("repose_angle_deg", "angle (deg)", "{:.2f}"), ("flowing_layer_m", "laye
 
 
 def cost(path):
-    """wall time, cells, cell updates and what they were measured on, for one run."""
+    """wall (and, where recorded, CPU) time, cells, cell updates and what they were measured on, for one run."""
     s = os.path.join(path, "summary.json")
     if lbm_output.is_output_dir(path) and os.path.isfile(s):
         with open(s) as f:
@@ -44,7 +44,7 @@ def cost(path):
         return {"solver": "lbm_drum", "wall_s": j["wall_s"], "cells": j["cells"], "steps": j["steps"],
                 "simulated_s": j["time_s"], "cell_updates_per_s": j["mlups"] * 1e6,
                 "active_cell_updates_per_s": j["mflups"] * 1e6, "active_cell_updates": active,
-                "threads": _threads(path), "status": j["status"]}
+                "threads": _threads(path), "status": j["status"], "cpu_s": _lbm_cpu(path)}
     r = os.path.join(path, "run_info.json")
     if os.path.isfile(r):
         with open(r) as f:
@@ -52,9 +52,19 @@ def cost(path):
         return {"solver": "interFoam", "wall_s": j["wall_s"], "cells": j["cells"], "steps": j["time_steps"],
                 "simulated_s": j["end_time_s"], "cell_updates_per_s": j["cell_updates_per_s"],
                 "active_cell_updates_per_s": j["cell_updates_per_s"], "threads": j.get("threads", 1),
-                "status": "ok"}
+                "status": "ok", "cpu_s": j.get("cpu_s")}
     return {"solver": "unknown", "wall_s": None, "cells": None, "steps": None, "simulated_s": None,
-            "cell_updates_per_s": None, "active_cell_updates_per_s": None, "threads": None, "status": None}
+            "cell_updates_per_s": None, "active_cell_updates_per_s": None, "threads": None, "status": None,
+            "cpu_s": None}
+
+
+def _lbm_cpu(path):
+    """CPU seconds of an lbm_drum run that speed_vs_error.py made (it records them), else None."""
+    try:
+        with open(os.path.join(path, "speed_vs_error.json")) as f:
+            return json.load(f).get("cpu_s")
+    except (OSError, json.JSONDecodeError):
+        return None
 
 
 def _threads(path):

@@ -96,13 +96,7 @@ def figures(path):
 
     def mean(k):
         return w[k]["mean"] if w.get(k) else m[k]
-    t = c["wall_s"]
-    if c["solver"] == "interFoam":
-        with open(os.path.join(path, "run_info.json")) as f:
-            t = json.load(f).get("cpu_s", t)
-    elif os.path.isfile(os.path.join(path, "speed_vs_error.json")):
-        with open(os.path.join(path, "speed_vs_error.json")) as f:
-            t = json.load(f).get("cpu_s", t)
+    t = c["cpu_s"] if c["cpu_s"] is not None else c["wall_s"]
     return {"path": os.path.abspath(path), "label": compare.label_of(path), "angle": mean("repose_angle_deg"),
             "layer": mean("flowing_layer_m"), "surface_velocity": mean("surface_velocity_max_m_s"),
             "profile": m["profile"], "time_s": t, "wall_s": c["wall_s"], "cells": c["cells"],
