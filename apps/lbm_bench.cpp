@@ -87,7 +87,7 @@ Result bench_kernel(const std::string& name, Rheology rheology, int N, int repea
   res.precision = sizeof(T) == 8 ? "double" : "float";
   res.cells = cells;
   res.mlups = double(cells) * double(steps) / best / 1e6;
-  // Two-lattice (A-B) pull scheme: 19 populations read, 19 written, one flag byte read.
+  // In-place (AA) streaming: 19 populations read and written back in place, one flag byte read.
   res.bytes_per_cell = 2 * 19 * int(sizeof(T)) + 1 + bytes_extra;
   return res;
 }

@@ -19,6 +19,7 @@ lbm_test(test_units quick unit/units_test.cpp)
 lbm_test(test_rheology quick unit/rheology_test.cpp)
 lbm_test(test_boundary quick unit/boundary_test.cpp)
 lbm_test(test_kernel quick unit/kernel_test.cpp)
+lbm_test(test_fast_kernel quick unit/fast_kernel_test.cpp)
 lbm_test(test_case quick unit/case_test.cpp)
 
 lbm_test(test_poiseuille quick verification/poiseuille_test.cpp)

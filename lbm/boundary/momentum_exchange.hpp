@@ -28,8 +28,8 @@ struct WallLoad {
 /// load is then taken relative to the atmosphere's reference pressure rho_0 c_s^2 (the shifted
 /// populations without the 2 w_j): a liquid that wets only part of a wall would otherwise push it
 /// with the full reference pressure on the wetted part and nothing on the dry part.
-template <Real T>
-WallLoad wall_load(const LinkList& list, const PdfField<T>& f, double speed, const double accel[3], const Vec3& centre,
+template <class Pdf, Real T = typename Pdf::value_type>
+WallLoad wall_load(const LinkList& list, const Pdf& f, double speed, const double accel[3], const Vec3& centre,
                    const std::function<bool(index_t cell, const WallLink&)>& select = nullptr,
                    const FlagField* flags = nullptr) {
   using L = D3Q19;

@@ -44,16 +44,16 @@
 namespace lbm {
 
 /// Density of cell x from its (shifted) populations.
-template <Real T>
-inline T cell_density(const PdfField<T>& f, index_t x) {
+template <class Pdf, Real T = typename Pdf::value_type>
+inline T cell_density(const Pdf& f, index_t x) {
   T drho = 0;
   for (int i = 0; i < D3Q19::Q; ++i) drho += f(x, i);
   return T(1) + drho;
 }
 
 /// The same, summed in double whatever the storage precision (mass bookkeeping).
-template <Real T>
-inline double cell_density_double(const PdfField<T>& f, index_t x) {
+template <class Pdf, Real T = typename Pdf::value_type>
+inline double cell_density_double(const Pdf& f, index_t x) {
   double drho = 0;
   for (int i = 0; i < D3Q19::Q; ++i) drho += double(f(x, i));
   return 1.0 + drho;
@@ -93,8 +93,8 @@ inline T hydrostatic_density(T rho, int j, const T a[3]) {
 /// strain rate), on which the whole bed slid at 0.65 omega (docs/numerics.md section 11). Without
 /// a body force the split changes nothing (the coefficients sum to one).
 /// `flags` (may be null: every cell liquid) says whether the second node is gas at this step.
-template <Real T>
-inline T returned_population(const PdfField<T>& f, index_t x, const WallLink& link, T rho_x, T rho_wall, const T a[3],
+template <class Pdf, Real T = typename Pdf::value_type>
+inline T returned_population(const Pdf& f, index_t x, const WallLink& link, T rho_x, T rho_wall, const T a[3],
                              double speed, const FlagField* flags = nullptr) {
   using L = D3Q19;
   const int j = link.dir, i = L::opposite(j);
@@ -122,9 +122,9 @@ inline T returned_population(const PdfField<T>& f, index_t x, const WallLink& li
 /// `flags` (a free surface) gas cells are skipped and only fluid cells count in the imbalance: an
 /// interface cell's mass is tracked apart from its populations. Returns the net mass the walls add
 /// to the fluid cells in this step.
-template <Real T>
-double apply_walls(const LinkList& list, PdfField<T>& f, double speed, const double accel[3],
-                   std::vector<double>& imbalance, const FlagField* flags = nullptr) {
+template <class Pdf, Real T = typename Pdf::value_type>
+double apply_walls(const LinkList& list, Pdf& f, double speed, const double accel[3], std::vector<double>& imbalance,
+                   const FlagField* flags = nullptr) {
   using L = D3Q19;
   const auto ncells = static_cast<std::ptrdiff_t>(list.cells.size());
   imbalance.resize(list.cells.size());

@@ -9,6 +9,8 @@
 /// position moves with tau.
 #pragma once
 
+#include "lbm/core/types.hpp"
+
 namespace lbm {
 
 enum class CollisionKind { kTRT, kBGK };
@@ -19,7 +21,7 @@ struct TRT {
   static constexpr const char* name = "trt";
   double magic = 3.0 / 16.0;  ///< Lambda = (tau+ - 1/2)(tau- - 1/2)
   template <class T>
-  T omega_minus(T tau_plus) const {
+  LBM_INLINE T omega_minus(T tau_plus) const {
     const T tau_minus = T(0.5) + T(magic) / (tau_plus - T(0.5));
     return T(1) / tau_minus;
   }
@@ -28,7 +30,7 @@ struct TRT {
 struct BGK {
   static constexpr const char* name = "bgk";
   template <class T>
-  T omega_minus(T tau_plus) const {
+  LBM_INLINE T omega_minus(T tau_plus) const {
     return T(1) / tau_plus;
   }
 };

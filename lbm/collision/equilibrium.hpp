@@ -4,12 +4,14 @@
 ///   g_i^eq = f_i^eq - w_i = w_i [ drho + rho (3 c.u + 4.5 (c.u)^2 - 1.5 u^2) ],  drho = rho - 1.
 #pragma once
 
+#include "lbm/core/types.hpp"
+
 #include "lbm/lattice/d3q19.hpp"
 
 namespace lbm {
 
 template <class T>
-inline T equilibrium_shifted(int i, T drho, T rho, T ux, T uy, T uz, T usq) {
+LBM_INLINE T equilibrium_shifted(int i, T drho, T rho, T ux, T uy, T uz, T usq) {
   using L = D3Q19;
   const T cu = T(L::c[i][0]) * ux + T(L::c[i][1]) * uy + T(L::c[i][2]) * uz;
   return T(L::w[i]) * (drho + rho * (T(3) * cu + T(4.5) * cu * cu - T(1.5) * usq));

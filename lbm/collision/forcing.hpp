@@ -9,6 +9,8 @@
 /// u = (sum c_i f_i + F/2) / rho (the half-force shift).
 #pragma once
 
+#include "lbm/core/types.hpp"
+
 #include "lbm/lattice/d3q19.hpp"
 
 namespace lbm {
@@ -19,7 +21,7 @@ struct GuoTerms {
 };
 
 template <class T>
-inline GuoTerms<T> guo_terms(int i, T ux, T uy, T uz, T fx, T fy, T fz) {
+LBM_INLINE GuoTerms<T> guo_terms(int i, T ux, T uy, T uz, T fx, T fy, T fz) {
   using L = D3Q19;
   const T cx = T(L::c[i][0]), cy = T(L::c[i][1]), cz = T(L::c[i][2]);
   const T cu = cx * ux + cy * uy + cz * uz;

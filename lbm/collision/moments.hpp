@@ -17,8 +17,8 @@ struct Macro {
   double rho, ux, uy, uz;
 };
 
-template <Real T>
-Macro stored_macro(const PdfField<T>& f, index_t n, double force_weight, const double accel[3]) {
+template <class Pdf, Real T = typename Pdf::value_type>
+Macro stored_macro(const Pdf& f, index_t n, double force_weight, const double accel[3]) {
   using L = D3Q19;
   double drho = 0, j[3] = {0, 0, 0};
   for (int i = 0; i < L::Q; ++i) {
@@ -31,8 +31,8 @@ Macro stored_macro(const PdfField<T>& f, index_t n, double force_weight, const d
 }
 
 /// Stores the equilibrium whose stored_macro is m (the momentum carries the half force).
-template <Real T>
-void set_stored_equilibrium(PdfField<T>& f, index_t n, const Macro& m, double force_weight, const double accel[3]) {
+template <class Pdf, Real T = typename Pdf::value_type>
+void set_stored_equilibrium(Pdf& f, index_t n, const Macro& m, double force_weight, const double accel[3]) {
   const double h = 0.5 * force_weight;
   const double ux = m.ux + h * accel[0], uy = m.uy + h * accel[1], uz = m.uz + h * accel[2];
   const double usq = ux * ux + uy * uy + uz * uz;

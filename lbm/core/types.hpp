@@ -7,6 +7,12 @@
 
 #include <Eigen/Dense>
 
+/// Forces inlining of the small functions a vectorised cell loop calls (a call in the loop body
+/// stops GCC from vectorising it).
+#define LBM_INLINE inline __attribute__((always_inline))
+/// The same for a lambda: [&](auto i) LBM_INLINE_LAMBDA { ... }.
+#define LBM_INLINE_LAMBDA __attribute__((always_inline))
+
 namespace lbm {
 
 /// Linear cell index into a field (64-bit: boxes beyond 2^31 cells are legal).

@@ -20,6 +20,7 @@ namespace lbm {
 template <Real T>
 class PdfField {
  public:
+  using value_type = T;
   static constexpr int Q = D3Q19::Q;
 
   PdfField() = default;

@@ -6,6 +6,8 @@
 #pragma once
 
 #include <array>
+#include <type_traits>
+#include <utility>
 
 namespace lbm {
 
@@ -31,5 +33,16 @@ struct D3Q19 {
 
   static constexpr int opposite(int i) { return i == 0 ? 0 : ((i & 1) ? i + 1 : i - 1); }
 };
+
+/// fn(std::integral_constant<int, i>) for i = First .. Last - 1 step Step, unrolled by the front end,
+/// so that every direction's velocity and weight are compile-time constants in the cell loops
+/// (a loop over i there keeps GCC from vectorising the loop over cells).
+template <int First, int Last, int Step = 1, class Fn>
+inline __attribute__((always_inline)) void unroll(Fn&& fn) {
+  if constexpr (First < Last) {
+    fn(std::integral_constant<int, First>{});
+    unroll<First + Step, Last, Step>(fn);
+  }
+}
 
 }  // namespace lbm

@@ -19,7 +19,7 @@ struct Bingham {
   TauSolve solve = TauSolve::kExact;
 
   template <class T>
-  T tau(index_t, const CellStress<T>& s, T tau_prev) const {
+  LBM_INLINE T tau(index_t, const CellStress<T>& s, T tau_prev) const {
     const T ty = T(tau_y);
     if (solve == TauSolve::kExact) {
       if (s.Q <= T(2) * ty) return infinite_tau<T>();

@@ -11,7 +11,7 @@ struct Newtonian {
   double nu = 1.0 / 6.0;  ///< lattice units
 
   template <class T>
-  T tau(index_t, const CellStress<T>&, T) const {
+  LBM_INLINE T tau(index_t, const CellStress<T>&, T) const {
     return T(tau_from_nu(nu));
   }
 };

@@ -12,6 +12,8 @@
 /// enters Q: the trace of Pi* carries the acoustic compression, not shear.
 #pragma once
 
+#include "lbm/core/types.hpp"
+
 #include <cmath>
 #include <limits>
 
@@ -37,12 +39,12 @@ inline double nu_from_tau(double tau) { return (tau - 0.5) / 3.0; }
 
 /// gammadot = Q / (2 rho c_s^2 tau).
 template <class T>
-inline T shear_rate_from_stress(T Q, T rho, T tau) {
+LBM_INLINE T shear_rate_from_stress(T Q, T rho, T tau) {
   return T(1.5) * Q / (rho * tau);
 }
 
 template <class T>
-inline T infinite_tau() {
+LBM_INLINE T infinite_tau() {
   return std::numeric_limits<T>::infinity();
 }
 

@@ -13,7 +13,7 @@ struct ViscosityField {
   const std::vector<double>* tau_of_cell = nullptr;  ///< tau per cell, lattice units
 
   template <class T>
-  T tau(index_t n, const CellStress<T>&, T) const {
+  LBM_INLINE T tau(index_t n, const CellStress<T>&, T) const {
     return T((*tau_of_cell)[std::size_t(n)]);
   }
 };

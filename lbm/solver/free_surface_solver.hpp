@@ -3,7 +3,8 @@
 ///   1. boundary/wall_sweep           returning populations of the wall links of liquid cells
 ///   2. free_surface/mass_exchange    interface masses from the post-collision populations
 ///   3. free_surface/gas_reconstruction  populations that stream in from the gas (rho_G = rho_0)
-///   4. collision/stream_collide      fluid and interface cells (fill-weighted force, A -> B), swap
+///   4. collision/stream_collide_fast  fluid and interface cells (fill-weighted force, A -> B, vectorised
+///      over runs of fluid cells), swap
 ///   5. free_surface/cell_conversion  conversions, refilling, excess mass
 /// Gas and wall cells are never collided. Mass = sum_fluid rho + sum_interface m is conserved to
 /// round-off; the wall's net mass of each step is taken back from the fluid cells.
@@ -21,6 +22,7 @@
 #include "lbm/collision/equilibrium.hpp"
 #include "lbm/collision/moments.hpp"
 #include "lbm/collision/stream_collide.hpp"
+#include "lbm/collision/stream_collide_fast.hpp"
 #include "lbm/free_surface/cell_conversion.hpp"
 #include "lbm/free_surface/cell_types.hpp"
 #include "lbm/free_surface/gas_reconstruction.hpp"
@@ -118,8 +120,12 @@ class FreeSurfaceSolver {
     StepOutputs<T> out = outputs_;
     if (tau) out.tau = tau;
     T* memory = source_memory_.size() ? source_memory_.data() : nullptr;
-    clips_ = stream_collide_reference<T>(a_, b_, flags_, collision_, rheology_, params, tau, memory, out,
-                                         fields_.fill.data(), fields_.overburden.data(), &fields_.active);
+    if (setup_.reference_kernel)
+      clips_ = stream_collide_reference<T>(a_, b_, flags_, collision_, rheology_, params, tau, memory, out,
+                                           fields_.fill.data(), fields_.overburden.data(), &fields_.active);
+    else
+      clips_ = stream_collide_fast<Streaming::kPull>(&a_, b_, flags_, fields_.active, collision_, rheology_, params,
+                                                     tau, memory, out, fields_.fill.data(), fields_.overburden.data());
     a_.swap(b_);
     lap(times_.stream_collide);
     conversions_ = convert_cells(a_, flags_, fields_, fs_params_, accel);

@@ -1,8 +1,9 @@
-/// \brief A single-phase lattice: owns the populations, flags, wall links and per-cell fields, and
-/// runs one time step through the modules in a fixed order:
+/// \brief A single-phase lattice: owns the populations (one set, streamed in place by the AA
+/// pattern: field/inplace_pdf.hpp), flags, wall links and per-cell fields, and runs one time step
+/// through the modules in a fixed order:
 ///   1. boundary/wall_sweep   returning populations of every wall link (from step n's post-collision state)
-///   2. collision/stream_collide  pull, moments, tau from the rheology, TRT/BGK + Guo  (A -> B)
-///   3. swap A and B
+///   2. collision/stream_collide_fast  AA even or odd step: stream, moments, tau from the rheology,
+///      TRT/BGK + Guo, in place, over the rows that hold fluid cells
 /// The collision operator and the rheology are template parameters, chosen once: the cell loop
 /// is fully inlined, with no per-cell dispatch.
 #pragma once
@@ -19,9 +20,11 @@
 #include "lbm/collision/equilibrium.hpp"
 #include "lbm/collision/moments.hpp"
 #include "lbm/collision/stream_collide.hpp"
+#include "lbm/collision/stream_collide_fast.hpp"
 #include "lbm/core/aligned_buffer.hpp"
 #include "lbm/core/types.hpp"
 #include "lbm/field/flag_field.hpp"
+#include "lbm/field/inplace_pdf.hpp"
 #include "lbm/field/pdf_field.hpp"
 #include "lbm/geometry/sdf.hpp"
 
@@ -34,6 +37,9 @@ struct SolverSetup {
   bool conserve_mass = true;  ///< rest-population correction at wall cells
   KernelParams kernel{};
   bool store_tau = false;  ///< keep tau per cell (needed by lagged solves and output)
+  /// Two-lattice solvers (FreeSurfaceSolver) only: step with the readable reference kernel
+  /// (collision/stream_collide.hpp) instead of the vectorised one, the oracle of the tests.
+  bool reference_kernel = false;
 };
 
 template <Real T, class Collision, class Rheology>
@@ -42,10 +48,11 @@ class LatticeSolver {
   using Q = D3Q19;
 
   LatticeSolver(const SolverSetup& setup, Collision collision, Rheology rheology)
-      : setup_(setup), collision_(collision), rheology_(rheology), flags_(setup.grid), a_(setup.grid), b_(setup.grid) {
+      : setup_(setup), collision_(collision), rheology_(rheology), flags_(setup.grid), a_(setup.grid) {
     flag_walls(setup.walls, flags_);
     links_ = build_links(setup.walls, flags_, setup.wall_scheme);
     fluid_cells_ = flags_.count(kFluid);
+    ranges_.rebuild(flags_);
     if (setup.store_tau) tau_ = AlignedBuffer<T>(std::size_t(setup.grid.size()), T(tau_init_guess()));
     if (setup.kernel.force_stress == ForceStress::kSteady)
       source_memory_ = AlignedBuffer<T>(std::size_t(setup.grid.size()), T(0));
@@ -55,8 +62,9 @@ class LatticeSolver {
   const Grid& grid() const { return setup_.grid; }
   const FlagField& flags() const { return flags_; }
   const LinkList& links() const { return links_; }
-  const PdfField<T>& populations() const { return a_; }
-  PdfField<T>& populations() { return a_; }
+  /// The post-collision populations (operator()(cell, direction)), whatever the AA layout.
+  const InPlacePdf<T>& populations() const { return a_; }
+  InPlacePdf<T>& populations() { return a_; }
   Rheology& rheology() { return rheology_; }
   KernelParams& kernel_params() { return setup_.kernel; }
   const ClipCounts& clips() const { return clips_; }
@@ -93,8 +101,13 @@ class LatticeSolver {
     StepOutputs<T> out = outputs_;
     if (tau) out.tau = tau;
     T* memory = source_memory_.size() ? source_memory_.data() : nullptr;
-    clips_ = stream_collide_reference<T>(a_, b_, flags_, collision_, rheology_, params, tau, memory, out);
-    a_.swap(b_);
+    if (a_.after_even())
+      clips_ = stream_collide_fast<Streaming::kAAOdd>(nullptr, a_.slots(), flags_, ranges_, collision_, rheology_,
+                                                      params, tau, memory, out);
+    else
+      clips_ = stream_collide_fast<Streaming::kAAEven>(nullptr, a_.slots(), flags_, ranges_, collision_, rheology_,
+                                                       params, tau, memory, out);
+    a_.stepped();
     ++steps_;
   }
 
@@ -145,8 +158,9 @@ class LatticeSolver {
   Collision collision_;
   Rheology rheology_;
   FlagField flags_;
-  PdfField<T> a_, b_;
+  InPlacePdf<T> a_;
   LinkList links_;
+  ActiveRows ranges_;  ///< the x-range around the fluid cells of each row (walls only are never visited)
   AlignedBuffer<T> tau_;
   AlignedBuffer<T> source_memory_;  ///< a_n of ForceStress::kSteady
   std::vector<double> imbalance_;   ///< per boundary cell, last wall sweep

@@ -1,0 +1,148 @@
+/// \brief The collision of one cell, shared by every stream-collide kernel: moments, the
+/// force-corrected deviatoric stress, tau from the rheology (clipped), TRT/BGK with Guo forcing.
+/// The kernels differ only in where they read the 19 pre-collision populations and where they
+/// write the 19 post-collision ones (collision/stream_collide.hpp: the readable pull reference;
+/// collision/stream_collide_fast.hpp: in-place AA and vectorised pull); this is the physics, once.
+///
+/// With f the pulled populations (shifted, the wall's net mass already taken from f_0):
+///  1. drho = sum f, rho = 1 + drho, u = (sum c f + F/2)/rho with F = w rho a (w: an interface
+///     cell's fill, else 1);
+///  2. Pi* = sum c c f - drho c_s^2 I - rho u u - c (F u + u F) (ForceStress), its deviatoric norm
+///     Q, P = max(c_s^2 drho, floor);
+///  3. tau+ from the rheology, clipped to [tau_min, tau_max] (clips reported), floored in interface
+///     cells;
+///  4. TRT: g*_i = f_i - w+ (f_i^+ - g_i^eq+) - w- (f_i^- - g_i^eq-) + (1 - w+/2) F_i^+ + (1 - w-/2) F_i^-
+///     for the moving pairs; the rest population closes the mass balance exactly (summed in double).
+/// Everything is inline and branch-free enough for the compiler to vectorise a loop over cells.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+#include "lbm/collision/equilibrium.hpp"
+#include "lbm/collision/forcing.hpp"
+#include "lbm/core/types.hpp"
+#include "lbm/lattice/d3q19.hpp"
+#include "lbm/rheology/bounds.hpp"
+#include "lbm/rheology/relaxation.hpp"
+
+namespace lbm {
+
+/// The per-sweep constants of the collision, in the storage precision.
+template <Real T>
+struct CollisionConstants {
+  T ax, ay, az;               ///< body acceleration
+  T tau_min, tau_max, p_min;  ///< RelaxationBounds
+  T rest_shift;               ///< taken from a fluid cell's rest population (the walls' net mass)
+  T tau_min_interface;        ///< floor of tau in interface cells
+  T even_source;              ///< 1: Guo's second-moment source kept; 0: ForceStress::kFirstMoment
+  T stress_correction;        ///< c of the accelerating correction (-1/2) or 0 (first moment)
+};
+
+/// What one cell's collision leaves besides its populations.
+template <Real T>
+struct CellCollision {
+  T tau;     ///< tau+ used
+  T Q;       ///< sqrt(2 Pi*_dev : Pi*_dev)
+  T rho;     ///< density
+  T P_raw;   ///< c_s^2 drho before the floor
+  T wp;      ///< omega+
+  T dev[6];  ///< Pi*_dev: xx yy zz xy xz yz
+  int clip;  ///< 0 none, 1 raised to tau_min, 2 lowered to tau_max, 3 unyielded (also at tau_max)
+};
+
+/// Collides one cell: `f` holds its pulled populations (f_0 already corrected by rest_shift);
+/// `g` receives the post-collision ones. `interface`, `weight` (fill of an interface cell, else 1),
+/// `p_floor` (pressure floor), `c_mem` (the stored source amount of ForceStress::kSteady, else the
+/// sweep's constant) and `tau_prev` (the previous tau, for lagged solves) are the cell's own inputs.
+template <Real T, class Collision, class Rheology>
+LBM_INLINE CellCollision<T> collide_cell(const T (&f)[D3Q19::Q], T (&g)[D3Q19::Q], index_t n, bool interface, T weight,
+                                         T p_floor, T c_mem, T tau_prev, const CollisionConstants<T>& k,
+                                         const Collision& collision, const Rheology& rheology) {
+  using L = D3Q19;
+  const T cs2 = T(L::cs2);
+  T drho = 0, jx = 0, jy = 0, jz = 0;
+  T pxx = 0, pyy = 0, pzz = 0, pxy = 0, pxz = 0, pyz = 0;
+  unroll<0, L::Q>([&](auto ic) LBM_INLINE_LAMBDA {
+    constexpr int i = ic;
+    const T cx = T(L::c[i][0]), cy = T(L::c[i][1]), cz = T(L::c[i][2]);
+    drho += f[i];
+    jx += cx * f[i], jy += cy * f[i], jz += cz * f[i];
+    pxx += cx * cx * f[i], pyy += cy * cy * f[i], pzz += cz * cz * f[i];
+    pxy += cx * cy * f[i], pxz += cx * cz * f[i], pyz += cy * cz * f[i];
+  });
+  const T rho = T(1) + drho;
+  const T fx = weight * rho * k.ax, fy = weight * rho * k.ay, fz = weight * rho * k.az;
+  const T ux = (jx + T(0.5) * fx) / rho, uy = (jy + T(0.5) * fy) / rho, uz = (jz + T(0.5) * fz) / rho;
+  const T usq = ux * ux + uy * uy + uz * uz;
+
+  // Force-corrected non-equilibrium second moment (the shift's w_i c c sums to c_s^2 I):
+  // Pi^neq - c (F u + u F) with c = -1/2 (accelerating), the stored amount a_n (steady) or 0.
+  const T c = c_mem;
+  pxx += -drho * cs2 - rho * ux * ux - T(2) * c * fx * ux;
+  pyy += -drho * cs2 - rho * uy * uy - T(2) * c * fy * uy;
+  pzz += -drho * cs2 - rho * uz * uz - T(2) * c * fz * uz;
+  pxy += -rho * ux * uy - c * (fx * uy + ux * fy);
+  pxz += -rho * ux * uz - c * (fx * uz + ux * fz);
+  pyz += -rho * uy * uz - c * (fy * uz + uy * fz);
+  const T tr = (pxx + pyy + pzz) / T(3);
+  const T dxx = pxx - tr, dyy = pyy - tr, dzz = pzz - tr;
+  const T Q = std::sqrt(T(2) * (dxx * dxx + dyy * dyy + dzz * dzz + T(2) * (pxy * pxy + pxz * pxz + pyz * pyz)));
+  const T P_raw = cs2 * drho;
+  const CellStress<T> cell{Q, rho, std::max(P_raw, p_floor)};
+
+  T tau = rheology.tau(n, cell, tau_prev);
+  int clip = 0;
+  if (!(tau <= k.tau_max)) {  // also catches +inf (unyielded)
+    clip = std::isinf(tau) ? 3 : 2;
+    tau = k.tau_max;
+  } else if (tau < k.tau_min) {
+    clip = 1;
+    tau = k.tau_min;
+  }
+  if (interface && tau < k.tau_min_interface) tau = k.tau_min_interface;
+  const T wp = T(1) / tau;
+  const T wm = collision.omega_minus(tau);
+  const T kp = T(1) - T(0.5) * wp, km = T(1) - T(0.5) * wm;
+
+  // Moving populations in pairs; the rest population then closes the mass balance exactly:
+  // in float the rounding of the equilibrium's second-order terms does not cancel and left a
+  // systematic mass drift (1e-6 per 2e4 steps in a sloshing tank) before this was done.
+  double moved = 0, mass_in = double(f[0]);
+  unroll<1, L::Q, 2>([&](auto ic) LBM_INLINE_LAMBDA {
+    constexpr int i = ic, ib = i + 1;
+    const T geq_i = equilibrium_shifted<T>(i, drho, rho, ux, uy, uz, usq);
+    const T geq_b = equilibrium_shifted<T>(ib, drho, rho, ux, uy, uz, usq);
+    const T fp = T(0.5) * (f[i] + f[ib]), fm = T(0.5) * (f[i] - f[ib]);
+    const T ep = T(0.5) * (geq_i + geq_b), em = T(0.5) * (geq_i - geq_b);
+    const GuoTerms<T> F = guo_terms<T>(i, ux, uy, uz, fx, fy, fz);  // F(ib) = (even, -odd)
+    const T dp = -wp * (fp - ep) + k.even_source * kp * F.even;
+    const T dm = -wm * (fm - em) + km * F.odd;
+    const T out_i = f[i] + dp + dm, out_b = f[ib] + dp - dm;
+    g[i] = out_i;
+    g[ib] = out_b;
+    moved += double(out_i) + double(out_b);
+    mass_in += double(f[i]);
+    mass_in += double(f[ib]);
+  });
+  g[0] = T(mass_in - moved);  // = f0 - w+ (f0 - f0^eq) + (1 - w+/2) F0^+ up to round-off
+  return {tau, Q, rho, P_raw, wp, {dxx, dyy, dzz, pxy, pxz, pyz}, clip};
+}
+
+/// The sweep constants from the kernel parameters.
+template <Real T, class Params>
+inline CollisionConstants<T> collision_constants(const Params& p, bool second_moment) {
+  return {T(p.ax),
+          T(p.ay),
+          T(p.az),
+          T(p.bounds.tau_min),
+          T(p.bounds.tau_max),
+          T(p.bounds.p_min),
+          T(p.rest_shift),
+          T(p.interface_tau_min),
+          second_moment ? T(1) : T(0),
+          second_moment ? T(-0.5) : T(0)};
+}
+
+}  // namespace lbm

@@ -1,0 +1,201 @@
+/// \brief The optimised stream-collide kernels: the same cell collision as the reference
+/// (collision/cell_collision.hpp), with streaming laid out for the memory system.
+///
+/// Three streaming patterns over the structure-of-arrays populations:
+///  - kPull:   two lattices, g_i(x) = A_i(x - c_i) -> B_i(x) (the reference's pattern, vectorised);
+///  - kAAEven: one lattice in place (the AA pattern, Bailey et al. 2009): every cell reads its own
+///             19 slots and writes its post-collision population i into its own slot opposite(i);
+///  - kAAOdd:  reads g_i(x) from slot opposite(i) of x - c_i and writes the post-collision
+///             population i into slot i of x + c_i.
+/// In both AA steps a cell reads and writes the same 19 addresses, which no other cell touches, so
+/// one population set suffices and the cache lines are read before they are written (no
+/// write-allocate traffic): 2 x 19 x sizeof(T) bytes per cell update. Each row (inside the
+/// caller's ActiveRows, so solid corners and gas far from the liquid cost nothing) is cut into runs
+/// of fluid cells, which go through an `omp simd` loop along x with no branch per cell (the 19
+/// streams are contiguous in x); interface cells (their fill, overburden) and the two end cells of a
+/// row (whose x-neighbours wrap periodically) go through the same code one at a time; walls and gas
+/// are skipped and their slots left as they are. (A byte flag read inside the vector loop made GCC
+/// pick 64 lanes, longer than a row, and the loop ran scalar: docs/performance.md.)
+#pragma once
+
+#include <algorithm>
+#include <cstdint>
+#include <type_traits>
+
+#include "lbm/collision/cell_collision.hpp"
+#include "lbm/collision/stream_collide.hpp"
+#include "lbm/core/types.hpp"
+#include "lbm/field/active_rows.hpp"
+#include "lbm/field/flag_field.hpp"
+#include "lbm/field/pdf_field.hpp"
+#include "lbm/lattice/d3q19.hpp"
+
+namespace lbm {
+
+enum class Streaming { kPull, kAAEven, kAAOdd };
+
+namespace detail {
+
+/// The 19 read and write streams of one row (or one cell), indexed by x. A const object, so
+/// the compiler sees that the pointers do not change inside the vectorised loop.
+template <Real T>
+struct Streams {
+  T* in[D3Q19::Q];
+  T* out[D3Q19::Q];
+};
+
+/// The streams of row (y, z) of pattern S. `xm`/`xp` map a direction's x-shift -c_x / +c_x to the
+/// offset added to the row base: the shift itself for the interior (indexed by x), the wrapped
+/// absolute x of one end cell (indexed by 0).
+template <Real T, Streaming S, class RowOf, class XShift>
+inline Streams<T> make_streams(const PdfField<T>* src, PdfField<T>& dst, index_t base, RowOf row_of, XShift xs) {
+  using L = D3Q19;
+  Streams<T> st;
+  for (int i = 0; i < L::Q; ++i) {
+    const auto& c = L::c[i];
+    const int o = L::opposite(i);
+    if constexpr (S == Streaming::kPull) {
+      st.in[i] = const_cast<T*>(src->dir(i)) + row_of(-c[1], -c[2]) + xs(-c[0]);
+      st.out[i] = dst.dir(i) + base + xs(0);
+    } else if constexpr (S == Streaming::kAAEven) {
+      st.in[i] = dst.dir(i) + base + xs(0);
+      st.out[i] = dst.dir(o) + base + xs(0);
+    } else {
+      st.in[i] = dst.dir(o) + row_of(-c[1], -c[2]) + xs(-c[0]);
+      st.out[i] = dst.dir(i) + row_of(c[1], c[2]) + xs(c[0]);
+    }
+  }
+  return st;
+}
+
+/// Per-cell inputs beyond the populations, as pointers that may be null.
+template <Real T>
+struct FastInputs {
+  const std::uint8_t* flags;
+  const T* fill;        ///< interface fill (free surface)
+  const T* overburden;  ///< interface pressure floor (free surface)
+  const T* tau_prev;    ///< lagged solves
+  T* source_memory;     ///< ForceStress::kSteady
+  StepOutputs<T> out;
+};
+
+/// One cell: reads st.in[i][x] (i = 0..18), collides, writes its post-collision population i to
+/// st.out[i][x]. Returns the clip code (CellCollision::clip).
+template <Real T, bool Extras, class Collision, class Rheology>
+LBM_INLINE int fast_cell(const Streams<T>& st, index_t x, index_t n, bool interface, const FastInputs<T>& a,
+                         const CollisionConstants<T>& k, const Collision& collision, const Rheology& rheology) {
+  using L = D3Q19;
+  T f[L::Q], post[L::Q];
+  unroll<0, L::Q>([&](auto i) LBM_INLINE_LAMBDA { f[i] = st.in[i][x]; });
+  if (!interface) f[0] -= k.rest_shift;
+  T weight = T(1), p_floor = k.p_min, c_mem = k.stress_correction, tau_prev = T(0);
+  if constexpr (Extras) {
+    if (interface && a.fill) weight = a.fill[n];
+    if (interface && a.overburden) p_floor = std::max(k.p_min, a.overburden[n]);
+    if (a.source_memory) c_mem = a.source_memory[n];
+    if (a.tau_prev) tau_prev = a.tau_prev[n];
+  }
+  const CellCollision<T> r =
+      collide_cell<T>(f, post, n, interface, weight, p_floor, c_mem, tau_prev, k, collision, rheology);
+  unroll<0, L::Q>([&](auto i) LBM_INLINE_LAMBDA { st.out[i][x] = post[i]; });
+  if constexpr (Extras) {
+    const T kp = T(1) - T(0.5) * r.wp;
+    if (a.source_memory) a.source_memory[n] = (T(1) - r.wp) * a.source_memory[n] + kp;
+    if (a.out.tau) a.out.tau[n] = r.tau;
+    if (a.out.shear_rate) a.out.shear_rate[n] = shear_rate_from_stress(r.Q, r.rho, r.tau);
+    if (a.out.pressure) a.out.pressure[n] = r.P_raw;
+    if (a.out.stress) {
+      const T s = -kp;
+      T* o = a.out.stress + 6 * n;
+      for (int d = 0; d < 6; ++d) o[d] = s * r.dev[d];
+    }
+  }
+  return r.clip;
+}
+
+template <Real T, Streaming S, bool Extras, class Collision, class Rheology>
+ClipCounts fast_sweep(const PdfField<T>* src, PdfField<T>& dst, const ActiveRows& ranges, const FastInputs<T>& a,
+                      const CollisionConstants<T>& k, const Collision& collision, const Rheology& rheology) {
+  const Grid& g = dst.grid();
+  const int rows = g.ny * g.nz;
+  std::int64_t at_min = 0, at_max = 0, unyielded = 0, updated = 0;
+#pragma omp parallel for schedule(static) reduction(+ : at_min, at_max, unyielded, updated) if (g.size() > 4096)
+  for (int row = 0; row < rows; ++row) {
+    const int lo = ranges.lo(row), hi = ranges.hi(row);
+    if (hi < lo) continue;
+    const int y = row % g.ny, z = row / g.ny;
+    const index_t base = index_t(row) * g.nx;
+    const std::uint8_t* flags = a.flags + base;
+    // Row base of the cell at (y + dy, z + dz).
+    auto row_of = [&](int dy, int dz) {
+      return index_t(g.nx) * (Grid::wrap(y + dy, g.ny) + index_t(g.ny) * Grid::wrap(z + dz, g.nz));
+    };
+    // Interior streams, indexed by x (valid for 1 <= x <= nx - 2).
+    const Streams<T> st = make_streams<T, S>(src, dst, base, row_of, [](int shift) { return index_t(shift); });
+    auto count = [&](int clip) {
+      at_min += clip == 1, at_max += clip >= 2, unyielded += clip == 3;
+      ++updated;
+    };
+    // One cell through the scalar path: an interface cell, or an end cell of the row, whose
+    // x-neighbours wrap periodically (streams for that one cell).
+    auto single = [&](int x, bool interface) {
+      const bool end = x == 0 || x == g.nx - 1;
+      const Streams<T> se = end ? make_streams<T, S>(src, dst, base, row_of,
+                                                     [&](int shift) { return index_t(Grid::wrap(x + shift, g.nx)); })
+                                : st;
+      const index_t at = end ? 0 : x;
+      count(interface ? fast_cell<T, true>(se, at, base + x, true, a, k, collision, rheology)
+                      : fast_cell<T, Extras>(se, at, base + x, false, a, k, collision, rheology));
+    };
+    const int interior_hi = std::min(hi, g.nx - 2);
+    for (int x = lo; x <= hi;) {
+      const std::uint8_t flag = flags[x];
+      if (!(flag & kLiquid)) {  // wall or gas: not collided, its slots untouched
+        ++x;
+        continue;
+      }
+      if ((flag & kInterface) || x == 0 || x >= g.nx - 1) {
+        single(x, flag & kInterface);
+        ++x;
+        continue;
+      }
+      // A run of fluid cells inside the row: the vectorised loop, no branch per cell.
+      int end = x;
+      while (end < interior_hi && (flags[end + 1] & kFluid)) ++end;
+      int run_min = 0, run_max = 0, run_uny = 0;
+#pragma omp simd reduction(+ : run_min, run_max, run_uny)
+      for (int c = x; c <= end; ++c) {
+        const int clip = fast_cell<T, Extras>(st, c, base + c, false, a, k, collision, rheology);
+        run_min += clip == 1, run_max += clip >= 2, run_uny += clip == 3;
+      }
+      at_min += run_min, at_max += run_max, unyielded += run_uny, updated += end - x + 1;
+      x = end + 1;
+    }
+  }
+  return {at_min, at_max, unyielded, updated};
+}
+
+}  // namespace detail
+
+/// One fused stream-collide sweep of the pattern `S` (kPull: src -> dst; AA: dst in place, src
+/// unused) over the cells inside `ranges`. Arguments as for stream_collide_reference; the kernel
+/// without per-cell extras (no outputs, fill, overburden, lagged tau or source memory) is the
+/// vectorised one.
+template <Streaming S, Real T, class Collision, class Rheology>
+ClipCounts stream_collide_fast(std::type_identity_t<const PdfField<T>>* src, PdfField<T>& dst, const FlagField& flags,
+                               const ActiveRows& ranges, const Collision& collision, const Rheology& rheology,
+                               const KernelParams& p, std::type_identity_t<const T>* tau_prev,
+                               std::type_identity_t<T>* source_memory, const StepOutputs<T>& out,
+                               std::type_identity_t<const T>* fill = nullptr,
+                               std::type_identity_t<const T>* overburden = nullptr) {
+  const bool second_moment = p.force_stress != ForceStress::kFirstMoment;
+  const CollisionConstants<T> k = collision_constants<T>(p, second_moment);
+  const bool memory = p.force_stress == ForceStress::kSteady && source_memory;
+  const detail::FastInputs<T> a{flags.data(), fill, overburden, tau_prev, memory ? source_memory : nullptr, out};
+  const bool extras =
+      fill || overburden || tau_prev || memory || out.tau || out.shear_rate || out.pressure || out.stress;
+  if (extras) return detail::fast_sweep<T, S, true>(src, dst, ranges, a, k, collision, rheology);
+  return detail::fast_sweep<T, S, false>(src, dst, ranges, a, k, collision, rheology);
+}
+
+}  // namespace lbm

@@ -1,0 +1,247 @@
+// The optimised stream-collide kernels (collision/stream_collide_fast.hpp: vectorised pull, AA even
+// and odd steps in place) against the reference kernel (collision/stream_collide.hpp), on random
+// states with walls, gas and interface cells, gravity, mu(I) and Newtonian rheology, every
+// optional output, float and double: the same populations to round-off, the same clip counts.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <random>
+
+#include "lbm/collision/collision_models.hpp"
+#include "lbm/collision/stream_collide.hpp"
+#include "lbm/collision/stream_collide_fast.hpp"
+#include "lbm/field/inplace_pdf.hpp"
+#include "lbm/rheology/mu_i.hpp"
+#include "lbm/rheology/newtonian.hpp"
+#include "lbm/solver/free_surface_solver.hpp"
+#include "lbm/solver/lattice_solver.hpp"
+
+namespace lbm {
+namespace {
+using L = D3Q19;
+
+template <Real T>
+struct RandomState {
+  Grid g;
+  FlagField flags;
+  PdfField<T> f;
+  std::vector<T> fill, overburden;
+  RandomState(const Grid& grid, unsigned seed, bool free_surface) : g(grid), flags(grid), f(grid) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-1, 1), p(0, 1);
+    fill.resize(std::size_t(g.size())), overburden.resize(std::size_t(g.size()));
+    for (index_t n = 0; n < g.size(); ++n) {
+      const double r = p(rng);
+      // Mostly fluid, with walls, and (free surface) gas and interface cells in between.
+      flags[n] = r < 0.12 ? kWall : (free_surface && r < 0.2 ? kGas : (free_surface && r < 0.35 ? kInterface : kFluid));
+      fill[std::size_t(n)] = T(0.05 + 0.9 * p(rng));
+      overburden[std::size_t(n)] = T(1e-4 * p(rng));
+      const double drho = 0.01 * u(rng), ux = 0.05 * u(rng), uy = 0.05 * u(rng), uz = 0.05 * u(rng);
+      const double usq = ux * ux + uy * uy + uz * uz;
+      for (int i = 0; i < L::Q; ++i)
+        f(n, i) = T(equilibrium_shifted<double>(i, drho, 1 + drho, ux, uy, uz, usq) + 2e-3 * L::w[i] * u(rng));
+    }
+  }
+};
+
+struct Case {
+  KernelParams p;
+  Case() {
+    p.ax = 2e-5, p.ay = -1e-4, p.az = 3e-5;
+    p.bounds = {0.5005, 800.0, 1e-9};
+    p.rest_shift = 3e-7;
+    p.interface_tau_min = 0.51;
+  }
+};
+
+template <Real T>
+double tolerance() {
+  return sizeof(T) == 8 ? 1e-13 : 3e-5;
+}
+
+/// Largest difference over the liquid cells between the reference's B and a post-collision view.
+template <Real T, class Post>
+double worst_liquid(const PdfField<T>& ref, const Post& post, const FlagField& flags) {
+  double worst = 0;
+  for (index_t n = 0; n < ref.grid().size(); ++n) {
+    if (!flags.is_liquid(n)) continue;
+    for (int i = 0; i < L::Q; ++i) worst = std::max(worst, std::abs(double(ref(n, i)) - double(post(n, i))));
+  }
+  return worst;
+}
+
+template <Real T, class Rheology>
+void check_pull(const Rheology& rheology, bool free_surface, bool outputs, ForceStress fs) {
+  const Grid g{13, 7, 6};
+  RandomState<T> s(g, 11, free_surface);
+  Case c;
+  c.p.force_stress = fs;
+  const std::size_t n = std::size_t(g.size());
+  std::vector<T> tau_a(n, T(1)), tau_b(n, T(1)), mem_a(n, T(0.3)), mem_b(n, T(0.3));
+  std::vector<T> sr_a(n), sr_b(n), pr_a(n), pr_b(n), st_a(6 * n), st_b(6 * n);
+  StepOutputs<T> out_a{}, out_b{};
+  if (outputs) {
+    out_a = {tau_a.data(), sr_a.data(), pr_a.data(), st_a.data()};
+    out_b = {tau_b.data(), sr_b.data(), pr_b.data(), st_b.data()};
+  }
+  const T* fill = free_surface ? s.fill.data() : nullptr;
+  const T* over = free_surface ? s.overburden.data() : nullptr;
+  PdfField<T> ref(g), fast(g);
+  const ClipCounts a = stream_collide_reference<T>(s.f, ref, s.flags, TRT{}, rheology, c.p,
+                                                   outputs ? tau_a.data() : nullptr, mem_a.data(), out_a, fill, over);
+  ActiveRows rows;
+  rows.rebuild(s.flags);
+  const ClipCounts b =
+      stream_collide_fast<Streaming::kPull>(&s.f, fast, s.flags, rows, TRT{}, rheology, c.p,
+                                            outputs ? tau_b.data() : nullptr, mem_b.data(), out_b, fill, over);
+  EXPECT_LT(worst_liquid(ref, fast, s.flags), tolerance<T>());
+  EXPECT_EQ(a.updated, b.updated);
+  EXPECT_EQ(a.at_min, b.at_min);
+  EXPECT_EQ(a.at_max, b.at_max);
+  EXPECT_EQ(a.unyielded, b.unyielded);
+  EXPECT_GT(a.updated, 0);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!s.flags.is_liquid(index_t(k))) continue;
+    EXPECT_NEAR(mem_a[k], mem_b[k], tolerance<T>());
+    if (!outputs) continue;
+    EXPECT_NEAR(tau_a[k], tau_b[k], tolerance<T>() * std::max(1.0, double(tau_a[k])));
+    EXPECT_NEAR(pr_a[k], pr_b[k], tolerance<T>());
+    EXPECT_NEAR(sr_a[k], sr_b[k], tolerance<T>());
+    for (int d = 0; d < 6; ++d) EXPECT_NEAR(st_a[6 * k + d], st_b[6 * k + d], tolerance<T>());
+  }
+}
+
+TEST(FastKernel, PullMatchesTheReference) {
+  MuI m;
+  m.d = 1.5, m.rho_p = 1 / 0.6;
+  for (bool fs : {false, true})
+    for (bool outputs : {false, true}) {
+      SCOPED_TRACE(testing::Message() << "free surface " << fs << ", outputs " << outputs);
+      check_pull<double>(m, fs, outputs, ForceStress::kFirstMoment);
+      check_pull<float>(m, fs, outputs, ForceStress::kFirstMoment);
+      check_pull<double>(Newtonian{0.05}, fs, outputs, ForceStress::kAccelerating);
+      check_pull<double>(m, fs, outputs, ForceStress::kSteady);
+    }
+  MuI lagged = m;
+  lagged.solve = TauSolve::kLagged;
+  check_pull<double>(lagged, false, true, ForceStress::kFirstMoment);
+}
+
+/// Two reference steps (A -> B -> C) against an AA even and an AA odd step in place. Between the
+/// steps the slots of the cells that are not collided are set as a wall sweep would set them.
+template <Real T, class Rheology>
+void check_aa(const Rheology& rheology, const Grid& g) {
+  RandomState<T> s(g, 5, false);
+  Case c;
+  PdfField<T> b(g), cc(g);
+  InPlacePdf<T> aa(g);
+  for (index_t n = 0; n < g.size(); ++n)
+    for (int i = 0; i < L::Q; ++i) aa(n, i) = s.f(n, i);  // the layout after an odd step
+  ActiveRows rows;
+  rows.rebuild(s.flags);
+  const StepOutputs<T> none{};
+  const ClipCounts r1 = stream_collide_reference<T>(s.f, b, s.flags, TRT{}, rheology, c.p, nullptr, nullptr, none);
+  const ClipCounts f1 = stream_collide_fast<Streaming::kAAEven>(nullptr, aa.slots(), s.flags, rows, TRT{}, rheology,
+                                                                c.p, nullptr, nullptr, none);
+  aa.stepped();
+  EXPECT_LT(worst_liquid(b, aa, s.flags), tolerance<T>());
+  EXPECT_EQ(r1.updated, f1.updated);
+  EXPECT_EQ(r1.at_max, f1.at_max);
+  for (index_t n = 0; n < g.size(); ++n)
+    if (!s.flags.is_liquid(n))
+      for (int i = 0; i < L::Q; ++i) aa(n, i) = b(n, i) = s.f(n, i);
+  stream_collide_reference<T>(b, cc, s.flags, TRT{}, rheology, c.p, nullptr, nullptr, none);
+  stream_collide_fast<Streaming::kAAOdd>(nullptr, aa.slots(), s.flags, rows, TRT{}, rheology, c.p, nullptr, nullptr,
+                                         none);
+  aa.stepped();
+  EXPECT_LT(worst_liquid(cc, aa, s.flags), tolerance<T>());
+}
+
+TEST(FastKernel, InPlaceAAStepsMatchTheReference) {
+  MuI m;
+  m.d = 1.5, m.rho_p = 1 / 0.6;
+  for (const Grid g : {Grid{13, 7, 6}, Grid{40, 3, 4}, Grid{1, 9, 8}, Grid{2, 5, 3}}) {
+    SCOPED_TRACE(testing::Message() << g.nx << "x" << g.ny << "x" << g.nz);
+    check_aa<double>(m, g);
+    check_aa<float>(m, g);
+    check_aa<double>(Newtonian{0.1}, g);
+  }
+}
+
+/// The single-phase solver (AA in place) and the free-surface solver (two lattices) with every cell
+/// liquid run the same physics: a drum with moving interpolated walls under gravity, mu(I).
+TEST(FastKernel, InPlaceSolverMatchesTheTwoLatticeSolverInADrum) {
+  SolverSetup s;
+  s.grid = {24, 24, 3};
+  const Vec3 centre(11.6, 11.3, 0);
+  s.walls = {cylinder_inner_wall(centre, 10.2, rotating_about_z(centre, -0.004))};
+  s.kernel.ay = -2e-5;
+  s.kernel.bounds = {0.505, 300.0, 1e-9};
+  MuI m;
+  m.d = 1.0, m.rho_p = 1 / 0.6;
+  LatticeSolver<double, TRT, MuI> inplace(s, TRT{}, m);
+  FreeSurfaceSolver<double, TRT, MuI> two(s, TRT{}, m);
+  auto state = [&](int, int y, int) {
+    const double rho = 1.0 + 3.0 * 2e-5 * (12.0 - y);
+    return Macro{rho, 0.0, 0.0, 0.0};
+  };
+  inplace.initialise(state);
+  two.initialise([&](int x, int y, int z) {
+    const Macro mm = state(x, y, z);
+    return LiquidState{1.0, mm.rho, 0.0, 0.0, 0.0};
+  });
+  for (int k = 0; k < 41; ++k) inplace.step(), two.step();
+  double worst = 0, speed = 0;
+  for (index_t n = 0; n < s.grid.size(); ++n) {
+    if (!inplace.flags().is_fluid(n)) continue;
+    const Macro a = inplace.macro(n), b = two.macro(n);
+    worst = std::max({worst, std::abs(a.rho - b.rho), std::abs(a.ux - b.ux), std::abs(a.uy - b.uy)});
+    speed = std::max(speed, std::hypot(a.ux, a.uy));
+  }
+  EXPECT_GT(speed, 1e-3) << "the wall drives the flow";
+  EXPECT_LT(worst, 1e-13);
+  EXPECT_NEAR(inplace.total_mass(), two.total_mass(), 1e-9);
+}
+
+/// The free-surface solver with the vectorised kernel and with the reference kernel: a half-full
+/// rotating drum (interface cells, conversions, gas), mu(I), 60 steps.
+TEST(FastKernel, FreeSurfaceDrumMatchesTheReferenceKernel) {
+  SolverSetup s;
+  s.grid = {30, 30, 4};
+  const Vec3 centre(14.5, 14.5, 0);
+  s.walls = {cylinder_inner_wall(centre, 13.0, rotating_about_z(centre, -0.01))};
+  s.kernel.ay = -1e-4;
+  s.kernel.bounds = {0.505, 300.0, 1e-9};
+  MuI m;
+  m.d = 1.0, m.rho_p = 1 / 0.6;
+  auto run = [&](bool reference) {
+    SolverSetup setup = s;
+    setup.reference_kernel = reference;
+    auto solver = std::make_unique<FreeSurfaceSolver<double, TRT, MuI>>(setup, TRT{}, m);
+    solver->initialise([&](int, int y, int) {
+      const double fill = std::clamp(13.3 - double(y), 0.0, 1.0);
+      return LiquidState{fill, 1.0 + 3e-4 * std::max(0.0, 13.3 - y), 0.0, 0.0, 0.0};
+    });
+    solver->run(60);
+    return solver;
+  };
+  const auto ref = run(true), fast = run(false);
+  double worst = 0;
+  int interface = 0;
+  for (index_t n = 0; n < s.grid.size(); ++n) {
+    ASSERT_EQ(ref->flags()[n], fast->flags()[n]) << "cell " << n;
+    if (!ref->flags().is_liquid(n)) continue;
+    interface += ref->flags().is_interface(n);
+    const Macro a = ref->macro(n), b = fast->macro(n);
+    worst = std::max({worst, std::abs(a.rho - b.rho), std::abs(a.ux - b.ux), std::abs(a.uy - b.uy),
+                      std::abs(ref->surface().mass[std::size_t(n)] - fast->surface().mass[std::size_t(n)])});
+  }
+  EXPECT_GT(interface, 20);
+  EXPECT_LT(worst, 1e-13);
+  EXPECT_NEAR(ref->total_mass(), fast->total_mass(), 1e-10);
+}
+
+}  // namespace
+}  // namespace lbm
