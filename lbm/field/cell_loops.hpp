@@ -36,8 +36,15 @@ void for_each_cell(const Grid& g, const ActiveRows& rows, Fn&& fn) {
 template <class Fn>
 void for_each_neighbour(const Grid& g, int x, int y, int z, Fn&& fn) {
   const index_t self = g.index(x, y, z);
+  // The wrapped coordinates x - 1, x, x + 1 (and y, z), once: no division per neighbour.
+  const index_t xs[3] = {Grid::wrap_near(x - 1, g.nx), x, Grid::wrap_near(x + 1, g.nx)};
+  const index_t ys[3] = {index_t(g.nx) * Grid::wrap_near(y - 1, g.ny), index_t(g.nx) * y,
+                         index_t(g.nx) * Grid::wrap_near(y + 1, g.ny)};
+  const index_t plane = index_t(g.nx) * g.ny;
+  const index_t zs[3] = {plane * Grid::wrap_near(z - 1, g.nz), plane * z, plane * Grid::wrap_near(z + 1, g.nz)};
   for (int i = 1; i < D3Q19::Q; ++i) {
-    const index_t nb = g.neighbour(x, y, z, D3Q19::c[i][0], D3Q19::c[i][1], D3Q19::c[i][2]);
+    const auto& c = D3Q19::c[i];
+    const index_t nb = xs[c[0] + 1] + ys[c[1] + 1] + zs[c[2] + 1];
     if (nb != self) fn(i, nb);
   }
 }

@@ -27,6 +27,7 @@ class FlagField {
   bool is_wall(index_t n) const { return data_[std::size_t(n)] & kWall; }
   bool is_liquid(index_t n) const { return data_[std::size_t(n)] & kLiquid; }
   bool is_interface(index_t n) const { return data_[std::size_t(n)] & kInterface; }
+  std::size_t bytes() const { return data_.bytes(); }
   std::uint8_t* data() { return data_.data(); }
   const std::uint8_t* data() const { return data_.data(); }
   index_t count(std::uint8_t flag) const {

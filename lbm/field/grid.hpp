@@ -23,9 +23,12 @@ struct Grid {
     return {x, y, z};
   }
   static int wrap(int a, int n) { return ((a % n) + n) % n; }
-  /// Index of the cell at (x, y, z) + (dx, dy, dz), wrapped periodically.
+  /// a in [-n, 2n) wrapped into [0, n) without a division (a cell plus a lattice offset).
+  static int wrap_near(int a, int n) { return a < 0 ? a + n : (a >= n ? a - n : a); }
+  /// Index of the cell at (x, y, z) + (dx, dy, dz), wrapped periodically; |d| <= the box (a
+  /// lattice offset).
   index_t neighbour(int x, int y, int z, int dx, int dy, int dz) const {
-    return index(wrap(x + dx, nx), wrap(y + dy, ny), wrap(z + dz, nz));
+    return index(wrap_near(x + dx, nx), wrap_near(y + dy, ny), wrap_near(z + dz, nz));
   }
 };
 

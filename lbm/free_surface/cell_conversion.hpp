@@ -21,6 +21,7 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <vector>
 
 #include "lbm/boundary/wall_sweep.hpp"
 #include "lbm/collision/equilibrium.hpp"
@@ -33,58 +34,115 @@
 
 namespace lbm {
 
+namespace detail {
+
+/// Cells of `list` for which keep(n), in the order of `list` (serial: the order is the threads').
+template <class Keep>
+void select_cells(const std::vector<index_t>& list, std::vector<index_t>& out, Keep&& keep) {
+  out.clear();
+  for (index_t n : list)
+    if (keep(n)) out.push_back(n);
+}
+
+/// fn(n) for every cell of `list`, in parallel (each call writes only its own cell).
+template <class Fn>
+void for_each_listed(const std::vector<index_t>& list, Fn&& fn) {
+  const auto count = static_cast<std::ptrdiff_t>(list.size());
+#pragma omp parallel for schedule(static) if (count > 2048)
+  for (std::ptrdiff_t k = 0; k < count; ++k) fn(list[std::size_t(k)]);
+}
+
+}  // namespace detail
+
+/// Only interface cells start a conversion, and every later pass reads or writes only the cells
+/// that convert and their neighbours. So the sweeps run over two lists: the interface cells (one
+/// scan of the active ranges' flag bytes) and, when something converts, the "touched" cells (the
+/// converting cells and their neighbours). The bulk of the liquid is not visited: a fluid cell's
+/// mass is its density (FreeSurfaceSolver::mass), which is not stored.
 template <Real T>
 ConversionCounts convert_cells(PdfField<T>& f, FlagField& flags, FreeSurfaceFields<T>& fs,
                                const FreeSurfaceParams& params, const double accel[3]) {
   using L = D3Q19;
   const Grid& g = f.grid();
   auto& conv = fs.conv;
-  const T kappa = T(params.kappa);
+  auto& after = fs.after;
+  auto& touched = fs.touched;
+  const ActiveRows& rows = fs.active;
+  const double kappa = params.kappa;
+  auto neighbours = [&](index_t n, auto&& fn) {
+    const auto [x, y, z] = g.coords(n);
+    for_each_neighbour(g, x, y, z, fn);
+  };
+  auto update_fill = [&](index_t n) {
+    const double phi = fs.mass[std::size_t(n)] / cell_density_double(f, n);
+    fs.fill[std::size_t(n)] = T(std::clamp(phi, 0.0, 1.0));
+  };
+
+  // The interface cells, in row order.
+  auto& surface = fs.interface_cells;
+  surface.clear();
+  rows.for_each_serial([&](index_t n) {
+    if (flags[n] & kInterface) surface.push_back(n);
+  });
 
   // 1. Mark interface cells.
-  for_each_cell(g, fs.active, [&](index_t n, int x, int y, int z) {
-    conv[std::size_t(n)] = kKeep;
-    if (!(flags[n] & kInterface)) return;
+  detail::for_each_listed(surface, [&](index_t n) {
     bool gas = false, liquid = false;
-    for_each_neighbour(g, x, y, z, [&](int, index_t nb) {
+    neighbours(n, [&](int, index_t nb) {
       gas = gas || (flags[nb] & kGas);
       liquid = liquid || (flags[nb] & kLiquid);
     });
     const double m = fs.mass[std::size_t(n)], rho = cell_density_double(f, n);
-    if (m > (1 + double(kappa)) * rho || !gas)
+    conv[std::size_t(n)] = kKeep;
+    if (m > (1 + kappa) * rho || !gas)
       conv[std::size_t(n)] = kInterfaceToFluid;
-    else if (m < -double(kappa) * rho || !liquid)
+    else if (m < -kappa * rho || !liquid)
       conv[std::size_t(n)] = kInterfaceToGas;
   });
+  auto& marked = fs.marked;
+  detail::select_cells(surface, marked, [&](index_t n) { return conv[std::size_t(n)] != kKeep; });
+  ConversionCounts counts;
+  if (marked.empty()) {  // the common step: nothing converts, the fills follow the masses
+    detail::for_each_listed(surface, update_fill);
+    return counts;
+  }
+  // The touched cells: the marked cells and their neighbours, each once, in a fixed order.
+  auto& near = fs.touched_cells;
+  near.clear();
+  for (index_t n : marked) {
+    if (!touched[std::size_t(n)]) touched[std::size_t(n)] = 1, near.push_back(n);
+    neighbours(n, [&](int, index_t nb) {
+      if (!touched[std::size_t(nb)]) touched[std::size_t(nb)] = 1, near.push_back(nb);
+    });
+  }
+  std::sort(near.begin(), near.end());
+
   // 2a. Gas next to a filling cell becomes interface; an emptying cell next to a filling one stays.
   //     Written into the high bits so the pass reads only the marks of pass 1.
   constexpr std::uint8_t kNew = 0x10;
-  for_each_cell(g, fs.active, [&](index_t n, int x, int y, int z) {
+  detail::for_each_listed(near, [&](index_t n) {
     const std::uint8_t fl = flags[n], c = conv[std::size_t(n)];
     if (!(fl & kGas) && c != kInterfaceToGas) return;
     bool filling = false;
-    for_each_neighbour(
-        g, x, y, z, [&](int, index_t nb) { filling = filling || (conv[std::size_t(nb)] & 0x0f) == kInterfaceToFluid; });
-    if (!filling) return;
-    conv[std::size_t(n)] = std::uint8_t(kNew | ((fl & kGas) ? kGasToInterface : kKeep));
+    neighbours(n, [&](int, index_t nb) { filling = filling || (conv[std::size_t(nb)] & 0x0f) == kInterfaceToFluid; });
+    if (filling) conv[std::size_t(n)] = std::uint8_t(kNew | ((fl & kGas) ? kGasToInterface : kKeep));
   });
-  for_each_cell(g, fs.active, [&](index_t n, int, int, int) {
+  detail::for_each_listed(near, [&](index_t n) {
     if (conv[std::size_t(n)] & kNew) conv[std::size_t(n)] &= 0x0f;
   });
   // 2b. Fluid next to an emptying cell becomes interface.
-  for_each_cell(g, fs.active, [&](index_t n, int x, int y, int z) {
+  detail::for_each_listed(near, [&](index_t n) {
     if (!(flags[n] & kFluid)) return;
     bool emptying = false;
-    for_each_neighbour(g, x, y, z,
-                       [&](int, index_t nb) { emptying = emptying || conv[std::size_t(nb)] == kInterfaceToGas; });
+    neighbours(n, [&](int, index_t nb) { emptying = emptying || conv[std::size_t(nb)] == kInterfaceToGas; });
     if (emptying) conv[std::size_t(n)] = kFluidToInterface;
   });
   // 3. Refill: equilibrium of the neighbours' mean rho and u, plus their mean non-equilibrium part.
-  for_each_cell(g, fs.active, [&](index_t n, int x, int y, int z) {
+  detail::for_each_listed(near, [&](index_t n) {
     if (conv[std::size_t(n)] != kGasToInterface) return;
     double rho_sum = 0, u_sum[3] = {0, 0, 0}, neq[L::Q] = {};
     int count = 0;
-    for_each_neighbour(g, x, y, z, [&](int, index_t nb) {
+    neighbours(n, [&](int, index_t nb) {
       if (!(flags[nb] & kLiquid) || conv[std::size_t(nb)] == kInterfaceToGas) return;
       const Macro m = stored_macro(f, nb, (flags[nb] & kInterface) ? double(fs.fill[std::size_t(nb)]) : 1.0, accel);
       const double usq = m.ux * m.ux + m.uy * m.uy + m.uz * m.uz;
@@ -101,19 +159,16 @@ ConversionCounts convert_cells(PdfField<T>& f, FlagField& flags, FreeSurfaceFiel
   // 4. Which cells are liquid after the step; a converting cell with no such neighbour has nowhere
   //    to put its excess and does not convert. Receivers are counted and gathered with this same
   //    predicate, evaluated once before anything changes, so every share lands exactly once.
-  auto& after = fs.after;
-  for_each_cell(g, fs.active, [&](index_t n, int, int, int) {
+  detail::for_each_listed(near, [&](index_t n) {
     const std::uint8_t fl = flags[n], c = conv[std::size_t(n)];
     after[std::size_t(n)] =
         (fl & kFluid) || ((fl & kInterface) && c != kInterfaceToGas) || ((fl & kGas) && c == kGasToInterface);
   });
-  std::int64_t kept = 0;
-  for_each_cell(g, fs.active, [&](index_t n, int x, int y, int z) {
+  detail::for_each_listed(marked, [&](index_t n) {
     const std::uint8_t c = conv[std::size_t(n)];
-    fs.share[std::size_t(n)] = 0.0;
-    if (c != kInterfaceToFluid && c != kInterfaceToGas) return;
+    if (c != kInterfaceToFluid && c != kInterfaceToGas) return;  // undone in 2a
     int receivers = 0;
-    for_each_neighbour(g, x, y, z, [&](int, index_t nb) { receivers += after[std::size_t(nb)]; });
+    neighbours(n, [&](int, index_t nb) { receivers += after[std::size_t(nb)]; });
     if (receivers == 0) {  // isolated: pooled below (an emptying cell), or kept (a filling one)
       conv[std::size_t(n)] = c == kInterfaceToGas ? kIsolatedToGas : kKeep;
       return;
@@ -125,61 +180,60 @@ ConversionCounts convert_cells(PdfField<T>& f, FlagField& flags, FreeSurfaceFiel
   // The pool of isolated cells, and the interface cells that will share it (serial: thread-independent).
   double pool = 0;
   std::int64_t interface_after = 0, isolated = 0;
-  const ActiveRows& rows = fs.active;
-  rows.for_each_serial([&](index_t n) {
-    const std::uint8_t fl = flags[n], c = conv[std::size_t(n)];
+  for (index_t n : surface) {
+    const std::uint8_t c = conv[std::size_t(n)];
     if (c == kIsolatedToGas) pool += fs.mass[std::size_t(n)], ++isolated;
-    // interface after the step: kept interface cells and the new ones (a filling cell becomes fluid)
-    interface_after += ((fl & kInterface) && c == kKeep) || c == kGasToInterface || c == kFluidToInterface;
-  });
+    interface_after += c == kKeep;  // a kept interface cell (a filling one becomes fluid)
+  }
+  for (index_t n : near)
+    interface_after += conv[std::size_t(n)] == kGasToInterface || conv[std::size_t(n)] == kFluidToInterface;
   if (isolated && interface_after == 0) {  // nobody to take it: the droplets stay
-    for_each_cell(g, rows, [&](index_t n, int, int, int) {
+    for (index_t n : marked)
       if (conv[std::size_t(n)] == kIsolatedToGas) conv[std::size_t(n)] = kKeep;
-    });
     pool = 0, isolated = 0;
   }
-  // 5. Apply the new states and gather the shares; then the masses and fills of every cell.
-  ConversionCounts counts;
-  std::int64_t to_fluid = 0, to_gas = 0, from_gas = 0, from_fluid = 0;
-#pragma omp parallel for schedule(static) reduction(+ : to_fluid, to_gas, from_gas, from_fluid, kept) if (g.size() > 4096)
-  for (int r = 0; r < rows.rows(); ++r)
-    for (int x = rows.lo(r); x <= rows.hi(r); ++x) {
-      const index_t n = index_t(r) * g.nx + x;
-      const std::uint8_t c = conv[std::size_t(n)];
-      if (c == kInterfaceToFluid) flags[n] = kFluid, ++to_fluid;
-      if (c == kInterfaceToGas || c == kIsolatedToGas) flags[n] = kGas, ++to_gas;
-      if (c == kGasToInterface) flags[n] = kInterface, fs.mass[std::size_t(n)] = 0.0, ++from_gas;
-      if (c == kFluidToInterface) flags[n] = kInterface, ++from_fluid;
-      if (c == kKeep && (flags[n] & kInterface) && !after[std::size_t(n)]) ++kept;  // an undone emptying
-    }
-  counts.to_fluid = to_fluid, counts.to_gas = to_gas, counts.from_gas = from_gas, counts.from_fluid = from_fluid;
+  // 5. Apply the new states, then gather the shares into the masses (fluid cells: their rest
+  //    population) and set the fills.
+  std::int64_t kept = 0;
+  for (index_t n : near) {
+    const std::uint8_t c = conv[std::size_t(n)];
+    if (c == kInterfaceToFluid) flags[n] = kFluid, ++counts.to_fluid;
+    if (c == kInterfaceToGas || c == kIsolatedToGas) flags[n] = kGas, ++counts.to_gas;
+    if (c == kGasToInterface) flags[n] = kInterface, fs.mass[std::size_t(n)] = 0.0, ++counts.from_gas;
+    if (c == kFluidToInterface) flags[n] = kInterface, ++counts.from_fluid;
+    if (c == kKeep && (flags[n] & kInterface) && !after[std::size_t(n)]) ++kept;  // an undone emptying
+  }
   counts.kept_for_mass = kept;
   counts.isolated = isolated;
   const double pool_share = isolated ? pool / double(interface_after) : 0.0;
-  for_each_cell(g, fs.active, [&](index_t n, int x, int y, int z) {
+  detail::for_each_listed(near, [&](index_t n) {
     const std::uint8_t fl = flags[n], c = conv[std::size_t(n)];
     if (!(fl & kLiquid)) {
       fs.mass[std::size_t(n)] = 0.0, fs.fill[std::size_t(n)] = T(0);
       return;
     }
     double gained = 0;
-    if (after[std::size_t(n)])
-      for_each_neighbour(g, x, y, z, [&](int, index_t nb) { gained += fs.share[std::size_t(nb)]; });
+    if (after[std::size_t(n)]) neighbours(n, [&](int, index_t nb) { gained += fs.share[std::size_t(nb)]; });
     if (fl & kFluid) {
       f(n, 0) += T(gained);
-      fs.mass[std::size_t(n)] = cell_density_double(f, n);
       fs.fill[std::size_t(n)] = T(1);
     } else {
       if (c == kFluidToInterface) fs.mass[std::size_t(n)] = cell_density_double(f, n);
       fs.mass[std::size_t(n)] += gained + pool_share;
-      const double phi = fs.mass[std::size_t(n)] / cell_density_double(f, n);
-      fs.fill[std::size_t(n)] = T(std::clamp(phi, 0.0, 1.0));
+      update_fill(n);
     }
   });
-  // The marks are cleared, so that cells outside the active ranges always read as kept, not
-  // receiving and sharing nothing (the ranges move with the liquid).
-  for_each_cell(g, rows, [&](index_t n, int, int, int) {
+  // The interface cells away from every conversion: their share of the pool, and their fills.
+  detail::for_each_listed(surface, [&](index_t n) {
+    if (touched[std::size_t(n)]) return;
+    fs.mass[std::size_t(n)] += pool_share;
+    update_fill(n);
+  });
+  // The marks are cleared, so that every cell outside the touched ones always reads as kept, not
+  // receiving and sharing nothing.
+  detail::for_each_listed(near, [&](index_t n) {
     conv[std::size_t(n)] = kKeep, after[std::size_t(n)] = 0, fs.share[std::size_t(n)] = 0.0;
+    touched[std::size_t(n)] = 0;
   });
   return counts;
 }

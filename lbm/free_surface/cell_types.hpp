@@ -10,6 +10,7 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include "lbm/core/aligned_buffer.hpp"
 #include "lbm/field/active_rows.hpp"
@@ -29,13 +30,15 @@ enum Conversion : std::uint8_t {
 
 template <class T>
 struct FreeSurfaceFields {
-  AlignedBuffer<double> mass;         ///< m of interface cells, rho of fluid cells, 0 elsewhere
-  AlignedBuffer<T> fill;              ///< phi: 1 fluid, m/rho interface (clamped to [0, 1]), 0 gas
-  AlignedBuffer<std::uint8_t> conv;   ///< Conversion of this step
-  AlignedBuffer<double> share;        ///< excess mass each converting cell gives to each receiver
-  AlignedBuffer<std::uint8_t> after;  ///< liquid after this step's conversions (the receivers)
-  AlignedBuffer<T> overburden;        ///< granular pressure floor of interface cells, rho g_n phi / 2
-  ActiveRows active;                  ///< the cells the sweeps visit (liquid and its gas neighbours)
+  AlignedBuffer<double> mass;           ///< m of interface cells (a fluid cell's mass is its density: not kept here)
+  AlignedBuffer<T> fill;                ///< phi: 1 fluid, m/rho interface (clamped to [0, 1]), 0 gas
+  AlignedBuffer<std::uint8_t> conv;     ///< Conversion of this step
+  AlignedBuffer<double> share;          ///< excess mass each converting cell gives to each receiver
+  AlignedBuffer<std::uint8_t> after;    ///< liquid after this step's conversions (the receivers)
+  AlignedBuffer<T> overburden;          ///< granular pressure floor of interface cells, rho g_n phi / 2
+  AlignedBuffer<std::uint8_t> touched;  ///< in this step's touched list (cleared after the step)
+  ActiveRows active;                    ///< the cells the sweeps visit (liquid and its gas neighbours)
+  std::vector<index_t> interface_cells, marked, touched_cells;  ///< the conversions' lists (scratch)
 };
 
 struct FreeSurfaceParams {

@@ -22,8 +22,8 @@ const typename V::mapped_type& find(const V& map, const std::string& name, const
 }
 
 template <class T>
-void write_array(H5::Group& g, const std::string& name, const std::vector<T>& v, const H5::PredType& type) {
-  const hsize_t n = v.size();
+void write_array(H5::Group& g, const std::string& name, const T* data, std::size_t count, const H5::PredType& type) {
+  const hsize_t n = count;
   H5::DataSpace space(1, &n);
   H5::DSetCreatPropList props;
   if (n > 4096) {
@@ -32,7 +32,7 @@ void write_array(H5::Group& g, const std::string& name, const std::vector<T>& v,
     props.setDeflate(1);
   }
   H5::DataSet d = g.createDataSet(name, type, space, props);
-  if (n) d.write(v.data(), type);
+  if (n) d.write(data, type);
 }
 
 template <class T>
@@ -79,9 +79,14 @@ void write_checkpoint(const std::string& path, const Checkpoint& c) {
       a.write(H5::PredType::NATIVE_DOUBLE, &v);
     }
     H5::Group g64 = f.createGroup("f64"), g32 = f.createGroup("f32"), g8 = f.createGroup("u8");
-    for (const auto& [k, v] : c.f64) write_array(g64, k, v, H5::PredType::NATIVE_DOUBLE);
-    for (const auto& [k, v] : c.f32) write_array(g32, k, v, H5::PredType::NATIVE_FLOAT);
-    for (const auto& [k, v] : c.u8) write_array(g8, k, v, H5::PredType::NATIVE_UINT8);
+    for (const auto& [k, v] : c.f64) write_array(g64, k, v.data(), v.size(), H5::PredType::NATIVE_DOUBLE);
+    for (const auto& [k, v] : c.f32) write_array(g32, k, v.data(), v.size(), H5::PredType::NATIVE_FLOAT);
+    for (const auto& [k, v] : c.u8) write_array(g8, k, v.data(), v.size(), H5::PredType::NATIVE_UINT8);
+    for (const Checkpoint::View& v : c.views) {
+      if (v.f64) write_array(g64, v.name, v.f64, v.n, H5::PredType::NATIVE_DOUBLE);
+      if (v.f32) write_array(g32, v.name, v.f32, v.n, H5::PredType::NATIVE_FLOAT);
+      if (v.u8) write_array(g8, v.name, v.u8, v.n, H5::PredType::NATIVE_UINT8);
+    }
     f.flush(H5F_SCOPE_GLOBAL);
     f.close();
   } catch (const H5::Exception& e) {

@@ -4,6 +4,7 @@
 /// business (solver/free_surface_solver.hpp, run/runner.cpp); this module only stores and checks.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <map>
 #include <string>
@@ -18,6 +19,16 @@ struct Checkpoint {
   std::map<std::string, std::vector<std::uint8_t>> u8;
   std::map<std::string, double> numbers;
   std::map<std::string, std::string> strings;
+  /// Arrays written straight from the caller's memory (no copy: a run's populations are most of
+  /// its memory); stored like the arrays above and read back into them. Exactly one pointer set.
+  struct View {
+    std::string name;
+    const double* f64 = nullptr;
+    const float* f32 = nullptr;
+    const std::uint8_t* u8 = nullptr;
+    std::size_t n = 0;
+  };
+  std::vector<View> views;
 
   /// Throws lbm::Error naming the file and the missing or mismatched entry.
   const std::vector<double>& doubles(const std::string& name) const;

@@ -42,8 +42,9 @@ void write_vti(const std::string& path, const ImageGeometry& g, const std::vecto
     vtkNew<vtkFloatArray> arr;
     arr->SetName(a.name.c_str());
     arr->SetNumberOfComponents(a.components);
-    arr->SetNumberOfTuples(cells);
-    std::copy(a.values.begin(), a.values.end(), arr->GetPointer(0));
+    // VTK reads the caller's values in place (save = 1: VTK does not free them; the writer only
+    // reads): no second copy of a snapshot in memory.
+    arr->SetArray(const_cast<float*>(a.values.data()), cells * a.components, 1);
     image->GetCellData()->AddArray(arr);
   }
   const std::string tmp = temporary_name(path);

@@ -1,6 +1,7 @@
 #include "lbm/run/runner.hpp"
 
 #include <omp.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <fmt/format.h>
@@ -72,9 +73,11 @@ class SceneRun {
       fmt::print("case {} | scene {} | material {} | ambient free_surface\n", case_.source(), sc_.kind_name,
                  sc_.mu_i ? "mu_i" : "newtonian");
       fmt::print("{}{}", sc_.description, sc_.disc.table());
-      fmt::print("cells {} x {} x {} = {}, liquid {} ({:.1f} %), memory {:.1f} MB; {} steps, output every {} steps\n",
-                 g.nx, g.ny, g.nz, g.size(), liquid0, 100.0 * liquid0 / g.size(),
-                 (2.0 * s_.populations().bytes() + 40.0 * g.size()) / 1e6, sc_.steps, sc_.output_every);
+      fmt::print("cells {} x {} x {} = {}, liquid {} ({:.1f} %); {} steps, output every {} steps\n", g.nx, g.ny, g.nz,
+                 g.size(), liquid0, 100.0 * liquid0 / g.size(), sc_.steps, sc_.output_every);
+      fmt::print("memory: fields {:.1f} MB (populations {:.1f} MB, two sets); resident now {:.1f} MB, peak {:.1f} MB\n",
+                 field_bytes() / 1e6, 2.0 * s_.populations().bytes() / 1e6, resident_bytes() / 1e6,
+                 peak_resident_bytes() / 1e6);
     }
     fs::create_directories(opt_.out / "vtk");
     fs::create_directories(opt_.out / "checkpoint");
@@ -157,14 +160,30 @@ class SceneRun {
           std::max(0.0, wall - sum));
       fmt::print(
           "done: {} steps, {:.4g} s simulated in {:.1f} s wall ({:.2f} MLUPS, {:.2f} MFLUPS); mass drift {:.2e}; "
-          "wrote {}\n",
-          step_, step_ * u_.dt, wall, mlups(step_), mflups(), drift_, opt_.out.string());
+          "peak memory {:.1f} MB = {:.2f} x the fields; wrote {}\n",
+          step_, step_ * u_.dt, wall, mlups(step_), mflups(), drift_, peak_resident_bytes() / 1e6,
+          double(peak_resident_bytes()) / double(field_bytes()), opt_.out.string());
     }
     return 0;
   }
 
  private:
   static constexpr double kFormatVersion = 1;
+  /// The solver's fields plus this run's per-cell output buffers.
+  std::size_t field_bytes() const { return s_.field_bytes() + (shear_.size() + pressure_.size()) * sizeof(T); }
+  /// Largest resident set of the process so far (getrusage), bytes.
+  static std::size_t peak_resident_bytes() {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return std::size_t(u.ru_maxrss) * 1024;
+  }
+  /// Resident set now (/proc/self/statm), bytes; 0 if unknown.
+  static std::size_t resident_bytes() {
+    std::ifstream statm("/proc/self/statm");
+    std::size_t pages = 0, resident = 0;
+    if (!(statm >> pages >> resident)) return 0;
+    return resident * std::size_t(sysconf(_SC_PAGESIZE));
+  }
   const char* precision() const { return sizeof(T) == 4 ? "float" : "double"; }
 
   /// The case's values that a restart must share (the run and output keys may change).
@@ -200,25 +219,22 @@ class SceneRun {
     c.strings["series_files"] = names;
     c.f64["series_times"] = times, c.f64["front_t"] = ft, c.f64["front_x"] = fx,
     c.f64["recent_angles"] = recent_angles_;
+    // Gas and wall cells' slots hold scratch values (rewritten before they are read): cleared, so
+    // that two checkpoints of the same state are bit-identical files' arrays; then every array is
+    // written from the solver's own memory.
+    s_.clear_scratch();
     s_.visit_state([&](const char* name, auto* data, std::size_t n) {
       using V = std::remove_cv_t<std::remove_pointer_t<decltype(data)>>;
+      io::Checkpoint::View v{name};
+      v.n = n;
       if constexpr (std::is_same_v<V, double>)
-        c.f64[name].assign(data, data + n);
+        v.f64 = data;
       else if constexpr (std::is_same_v<V, float>)
-        c.f32[name].assign(data, data + n);
+        v.f32 = data;
       else
-        c.u8[name].assign(data, data + n);
+        v.u8 = data;
+      c.views.push_back(v);
     });
-    // Gas and wall cells' slots hold scratch values (rewritten before they are read): stored as 0,
-    // so that two checkpoints of the same state are bit-identical files' arrays.
-    const auto& flags = c.u8.at("flags");
-    auto scrub = [&](auto& arrays) {
-      for (auto& [name, v] : arrays)
-        if (name.rfind("pdf_", 0) == 0)
-          for (std::size_t k = 0; k < v.size(); ++k)
-            if (!(flags[k] & kLiquid)) v[k] = 0;
-    };
-    scrub(c.f64), scrub(c.f32);
     const fs::path dir = opt_.out / "checkpoint";
     const fs::path path = dir / fmt::format("step_{:010d}.h5", step_);
     io::write_checkpoint(path.string(), c);
@@ -495,7 +511,9 @@ class SceneRun {
     }
     const Vec3 o = position(0, 0, 0);
     io::ImageGeometry geo{g.nx, g.ny, g.nz, u_.dx, {o.x() - 0.5 * u_.dx, o.y() - 0.5 * u_.dx, o.z() - 0.5 * u_.dx}};
-    io::write_vti((opt_.out / "vtk" / name).string(), geo, {fill, vel, p, inr, nu, gd, flags});
+    std::vector<io::CellArray> arrays;  // moved, not copied: a snapshot is ~9 floats per cell
+    for (io::CellArray* a : {&fill, &vel, &p, &inr, &nu, &gd, &flags}) arrays.push_back(std::move(*a));
+    io::write_vti((opt_.out / "vtk" / name).string(), geo, arrays);
     if (series) {
       series_.emplace_back(step * u_.dt, "vtk/" + name);
       io::write_pvd((opt_.out / (sc_.kind_name + ".pvd")).string(), series_);
@@ -593,6 +611,8 @@ class SceneRun {
                         box ? jopt(f.height) : "null", box ? history : "null");
     json +=
         fmt::format("  \"surface_velocity_m_s\": {},\n  \"depth_m\": {},\n", jopt(f.surface_velocity), jopt(f.depth));
+    json +=
+        fmt::format("  \"field_bytes\": {},\n  \"peak_resident_bytes\": {},\n", field_bytes(), peak_resident_bytes());
     const auto& st = s_.stage_times();
     json += fmt::format(
         "  \"stages_s\": {{\"walls\": {}, \"mass_exchange\": {}, \"gas_reconstruction\": {}, \"stream_collide\": {}, "

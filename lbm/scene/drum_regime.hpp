@@ -71,7 +71,7 @@ RegimeFigures drum_regime(const Solver& s, const Vec3& c, double R, double omega
       for (int x = 0; x < g.nx; ++x) {
         const index_t n = g.index(x, y, z);
         if (!s.flags().is_liquid(n)) continue;
-        const double m = s.surface().mass[std::size_t(n)];
+        const double m = s.mass(n);
         const double rx = x - c.x(), ry = y - c.y(), r = std::hypot(rx, ry);
         const Macro u = s.macro(n);
         const double ux = u.ux + omega * ry, uy = u.uy - omega * rx;  // relative to solid-body rotation

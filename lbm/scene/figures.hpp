@@ -70,7 +70,7 @@ double kinetic_energy(const Solver& s) {
   for (index_t n = 0; n < g.size(); ++n) {
     if (!s.flags().is_liquid(n)) continue;
     const Macro m = s.macro(n);
-    e += 0.5 * s.surface().mass[std::size_t(n)] * (m.ux * m.ux + m.uy * m.uy + m.uz * m.uz);
+    e += 0.5 * s.mass(n) * (m.ux * m.ux + m.uy * m.uy + m.uz * m.uz);
   }
   return e;
 }

@@ -57,6 +57,7 @@ class FreeSurfaceSolver {
     fields_.conv = AlignedBuffer<std::uint8_t>(n, 0);
     fields_.share = AlignedBuffer<double>(n, 0.0);
     fields_.after = AlignedBuffer<std::uint8_t>(n, 0);
+    fields_.touched = AlignedBuffer<std::uint8_t>(n, 0);
     fields_.overburden = AlignedBuffer<T>(n, T(0));
     if (setup.store_tau) tau_ = AlignedBuffer<T>(n, T(1));
     if (setup.kernel.force_stress == ForceStress::kSteady) source_memory_ = AlignedBuffer<T>(n, T(0));
@@ -142,16 +143,31 @@ class FreeSurfaceSolver {
   /// in a fixed order, so it does not depend on the number of threads).
   double total_mass() const {
     double sum = 0;
-    fields_.active.for_each_serial([&](index_t n) {
-      if (flags_.is_liquid(n)) sum += fields_.mass[std::size_t(n)];
-    });
+    fields_.active.for_each_serial([&](index_t n) { sum += mass(n); });
     return sum;
+  }
+  /// Mass of a cell: its density if fluid, its tracked mass m if interface, 0 otherwise.
+  double mass(index_t n) const {
+    if (flags_.is_fluid(n)) return cell_density_double(a_, n);
+    return flags_.is_interface(n) ? fields_.mass[std::size_t(n)] : 0.0;
   }
   /// Force and torque (about `centre`) of the liquid on the walls by momentum exchange, from the
   /// state between two steps (boundary/momentum_exchange.hpp); lattice units.
   WallLoad wall_load(const Vec3& centre) const {
     const auto a = accel();
     return lbm::wall_load(links_, a_, wall_speed_, a.data(), centre, nullptr, &flags_);
+  }
+
+  /// Bytes of every per-cell field and list the solver holds (populations A and B, flags,
+  /// free-surface fields, tau, source memory, wall links): what a run's memory should be.
+  std::size_t field_bytes() const {
+    const std::size_t links = links_.links.size() * sizeof(WallLink) +
+                              (links_.cells.size() + links_.offsets.size()) * sizeof(index_t) +
+                              links_.rho_ref.size() * sizeof(double);
+    return a_.bytes() + b_.bytes() + flags_.bytes() + fields_.mass.bytes() + fields_.fill.bytes() +
+           fields_.conv.bytes() + fields_.share.bytes() + fields_.after.bytes() + fields_.touched.bytes() +
+           fields_.overburden.bytes() + tau_.bytes() + source_memory_.bytes() + links +
+           imbalance_.capacity() * sizeof(double);
   }
 
   /// Cells the sweeps visit this step (liquid and the gas next to it).
@@ -197,6 +213,19 @@ class FreeSurfaceSolver {
     if (tau_.size()) v("tau", tau_.data(), n);
     if (source_memory_.size()) v("source_memory", source_memory_.data(), n);
   }
+  /// Sets the populations of gas and wall cells to 0. They are scratch (the wall sweep and the gas
+  /// reconstruction rewrite every slot that is read), so the run goes on unchanged; a checkpoint
+  /// then stores the same arrays for the same state.
+  void clear_scratch() {
+    const Grid& g = setup_.grid;
+    for (int i = 0; i < L::Q; ++i) {
+      T* d = a_.dir(i);
+#pragma omp parallel for schedule(static) if (g.size() > 4096)
+      for (index_t n = 0; n < g.size(); ++n)
+        if (!flags_.is_liquid(n)) d[n] = T(0);
+    }
+  }
+
   /// After the arrays of visit_state() were loaded: the derived state, and the step counter.
   void state_loaded(long steps) {
     fields_.active.rebuild(flags_);
@@ -207,7 +236,7 @@ class FreeSurfaceSolver {
   bool all_finite() const {
     for (index_t n = 0; n < setup_.grid.size(); ++n) {
       if (!flags_.is_liquid(n)) continue;
-      if (!std::isfinite(fields_.mass[std::size_t(n)])) return false;
+      if (!std::isfinite(mass(n))) return false;
       for (int i = 0; i < L::Q; ++i)
         if (!std::isfinite(a_(n, i))) return false;
     }

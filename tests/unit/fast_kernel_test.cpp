@@ -236,7 +236,7 @@ TEST(FastKernel, FreeSurfaceDrumMatchesTheReferenceKernel) {
     interface += ref->flags().is_interface(n);
     const Macro a = ref->macro(n), b = fast->macro(n);
     worst = std::max({worst, std::abs(a.rho - b.rho), std::abs(a.ux - b.ux), std::abs(a.uy - b.uy),
-                      std::abs(ref->surface().mass[std::size_t(n)] - fast->surface().mass[std::size_t(n)])});
+                      std::abs(ref->mass(n) - fast->mass(n))});
   }
   EXPECT_GT(interface, 20);
   EXPECT_LT(worst, 1e-13);

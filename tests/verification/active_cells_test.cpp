@@ -50,8 +50,7 @@ TEST(FreeSurface, GasFarFromTheLiquidIsNeverTouched) {
     for (int x = 0; x < 59; ++x) {
       const index_t a = small.grid().index(x, y, 0), b = big.grid().index(x, y, 0);
       liquid += small.flags().is_liquid(a);
-      differ += small.flags()[a] != big.flags()[b] ||
-                small.surface().mass[std::size_t(a)] != big.surface().mass[std::size_t(b)];
+      differ += small.flags()[a] != big.flags()[b] || small.mass(a) != big.mass(b);
     }
   EXPECT_EQ(differ, 0);
   EXPECT_EQ(small.total_mass(), big.total_mass());
