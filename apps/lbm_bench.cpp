@@ -19,10 +19,12 @@
 #include <string>
 #include <vector>
 
+#include "lbm/case/case.hpp"
 #include "lbm/core/aligned_buffer.hpp"
 #include "lbm/io/atomic_file.hpp"
 #include "lbm/rheology/mu_i.hpp"
 #include "lbm/rheology/newtonian.hpp"
+#include "lbm/scene/scene.hpp"
 #include "lbm/solver/lattice_solver.hpp"
 
 namespace {
@@ -56,25 +58,17 @@ double stream_triad(std::size_t mib, int repeat) {
 struct Result {
   std::string name, precision;
   long cells = 0;
-  double mlups = 0;
-  int bytes_per_cell = 0;
-  double roofline = 0;
+  double mlups = 0;        ///< box cells updated per second / 1e6
+  double mflups = 0;       ///< liquid (collided) cells per second / 1e6
+  double step_s = 0;       ///< wall time per step
+  int bytes_per_cell = 0;  ///< model traffic per collided cell
+  double roofline = 0;     ///< mflups x bytes_per_cell / triad
+  double budget = -1;      ///< drum: step time / (single-phase step time x (fill + 0.2))
 };
 
-/// A periodic box of N^3 cells with a small random flow, stepped `steps` times per repetition.
-template <class T, class Rheology>
-Result bench_kernel(const std::string& name, Rheology rheology, int N, int repeat, int bytes_extra) {
-  lbm::SolverSetup s;
-  s.grid = {N, N, N};
-  s.kernel.bounds = {0.52, 1000.0, 1e-8};
-  s.kernel.ay = -1e-5;
-  lbm::LatticeSolver<T, lbm::TRT, Rheology> solver(s, lbm::TRT{}, rheology);
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> u(-0.01, 0.01);
-  solver.initialise([&](int, int, int) { return lbm::Macro{1.0 + 0.1 * u(rng), u(rng), u(rng), u(rng)}; });
-  const long cells = long(N) * N * N;
-  // Enough steps for about 0.3 s per repetition at ~50 MLUPS.
-  const long steps = std::clamp(15'000'000L / cells, 2L, 2000L);
+/// Best time of `repeat` repetitions of `steps` steps, after two warm-up steps.
+template <class Solver>
+double best_time(Solver& solver, long steps, int repeat) {
   solver.run(2);
   double best = std::numeric_limits<double>::infinity();
   for (int r = 0; r < repeat; ++r) {
@@ -82,13 +76,62 @@ Result bench_kernel(const std::string& name, Rheology rheology, int N, int repea
     solver.run(steps);
     best = std::min(best, seconds_since(t0));
   }
+  return best;
+}
+
+/// Enough steps for about 0.3 s per repetition at ~50 MLUPS.
+long steps_for(long cells) { return std::clamp(15'000'000L / cells, 2L, 2000L); }
+
+/// A periodic box of nx x ny x nz cells with a small random flow (LatticeSolver: in-place AA
+/// streaming, every cell collided).
+template <class T, class Rheology>
+Result bench_kernel(const std::string& name, Rheology rheology, int nx, int ny, int nz, int repeat, int bytes_extra) {
+  lbm::SolverSetup s;
+  s.grid = {nx, ny, nz};
+  s.kernel.bounds = {0.52, 1000.0, 1e-8};
+  s.kernel.ay = -1e-5;
+  lbm::LatticeSolver<T, lbm::TRT, Rheology> solver(s, lbm::TRT{}, rheology);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-0.01, 0.01);
+  solver.initialise([&](int, int, int) { return lbm::Macro{1.0 + 0.1 * u(rng), u(rng), u(rng), u(rng)}; });
+  const long cells = long(nx) * ny * nz, steps = steps_for(cells);
+  const double best = best_time(solver, steps, repeat);
   Result res;
   res.name = name;
   res.precision = sizeof(T) == 8 ? "double" : "float";
   res.cells = cells;
-  res.mlups = double(cells) * double(steps) / best / 1e6;
+  res.step_s = best / double(steps);
+  res.mlups = res.mflups = double(cells) / res.step_s / 1e6;
   // In-place (AA) streaming: 19 populations read and written back in place, one flag byte read.
   res.bytes_per_cell = 2 * 19 * int(sizeof(T)) + 1 + bytes_extra;
+  return res;
+}
+
+/// The full drum step of lbm_drum (the embedded default case: fill 0.3, rolling, mu(I), moving
+/// interpolated wall, free surface) with nx - 4 cells across and nz cells axially (periodic).
+template <class T>
+Result bench_drum(int nx, int nz, int repeat, bool reference = false) {
+  const double across = nx - 4, dx = 0.2 / across;
+  const lbm::Case c = lbm::Case::load(
+      std::nullopt, {fmt::format("numerics.cells_across={}", int(across)), fmt::format("drum.length={:.17g}", nz * dx),
+                     std::string("numerics.precision=") + (sizeof(T) == 8 ? "double" : "float")});
+  lbm::Scene sc = lbm::build_scene(c);
+  sc.setup.reference_kernel = reference;  // the readable reference kernel: the "before" of issue 6
+  lbm::FreeSurfaceSolver<T, lbm::TRT, lbm::MuI> solver(sc.setup, lbm::TRT{}, sc.mu_i_params);
+  solver.initialise(sc.initial);
+  const lbm::Grid& g = sc.setup.grid;
+  const long cells = long(g.size()), steps = steps_for(cells);
+  const double best = best_time(solver, steps, repeat);
+  Result res;
+  res.name = reference ? "drum_ref" : "drum";
+  res.precision = sizeof(T) == 8 ? "double" : "float";
+  res.cells = cells;
+  res.step_s = best / double(steps);
+  res.mlups = double(cells) / res.step_s / 1e6;
+  res.mflups = double(solver.flags().count(lbm::kLiquid)) / res.step_s / 1e6;
+  // Per liquid cell: the pull kernel's populations (A read, B written and write-allocated), the
+  // flag, and the free-surface fields an interface cell reads and writes (mass, fill, overburden).
+  res.bytes_per_cell = 3 * 19 * int(sizeof(T)) + 1;
   return res;
 }
 
@@ -97,17 +140,18 @@ Result bench_kernel(const std::string& name, Rheology rheology, int N, int repea
 int main(int argc, char** argv) {
   CLI::App app{"lbm_bench: memory bandwidth and kernel throughput in one run"};
   std::string json, precision = "both", model = "all";
-  int size = 96, threads = 0, repeat = 5;
+  int size = 96, length = 0, threads = 0, repeat = 5;
   std::size_t triad_mib = 512;
   app.add_option("--json", json, "write the results as JSON to this file");
   app.add_option("--size", size, "edge of the periodic box, cells")->check(CLI::Range(8, 1024))->capture_default_str();
+  app.add_option("--length", length, "cells along z (0: --size); the drum's axial length")->check(CLI::Range(0, 1024));
   app.add_option("--threads", threads, "OpenMP threads (0: OMP_NUM_THREADS or all cores)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--precision", precision, "float, double or both")
       ->check(CLI::IsMember({"float", "double", "both"}))
       ->capture_default_str();
-  app.add_option("--model", model, "trt, trt_mu_i or all")
-      ->check(CLI::IsMember({"trt", "trt_mu_i", "all"}))
+  app.add_option("--model", model, "trt, trt_mu_i, drum, drum_ref (the drum with the reference kernel) or all")
+      ->check(CLI::IsMember({"trt", "trt_mu_i", "drum", "drum_ref", "all"}))
       ->capture_default_str();
   app.add_option("--repeat", repeat, "timed repetitions (the best counts)")
       ->check(CLI::Range(1, 100))
@@ -130,22 +174,34 @@ int main(int argc, char** argv) {
   lbm::MuI mu;
   mu.d = 0.35, mu.rho_p = 1 / 0.6;
   const lbm::Newtonian newtonian{(0.8 - 0.5) / 3};
+  if (length == 0) length = size;
   for (const char* p : {"double", "float"}) {
     if (precision != "both" && precision != p) continue;
     const bool dbl = std::string(p) == "double";
     if (model == "all" || model == "trt")
-      results.push_back(dbl ? bench_kernel<double>("trt", newtonian, size, repeat, 0)
-                            : bench_kernel<float>("trt", newtonian, size, repeat, 0));
-    if (model == "all" || model == "trt_mu_i")
-      results.push_back(dbl ? bench_kernel<double>("trt_mu_i", mu, size, repeat, 0)
-                            : bench_kernel<float>("trt_mu_i", mu, size, repeat, 0));
+      results.push_back(dbl ? bench_kernel<double>("trt", newtonian, size, size, length, repeat, 0)
+                            : bench_kernel<float>("trt", newtonian, size, size, length, repeat, 0));
+    if (model == "all" || model == "trt_mu_i" || model == "drum" || model == "drum_ref")
+      results.push_back(dbl ? bench_kernel<double>("trt_mu_i", mu, size, size, length, repeat, 0)
+                            : bench_kernel<float>("trt_mu_i", mu, size, size, length, repeat, 0));
+    if (model == "all" || model == "drum" || model == "drum_ref") {
+      // The budget of issue 6: the single-phase mu(I) kernel's step on the same box x (fill + 0.2).
+      const double single = results.back().step_s;
+      for (bool ref : {false, true}) {
+        if (ref != (model == "drum_ref") && model != "all") continue;
+        Result d = dbl ? bench_drum<double>(size, length, repeat, ref) : bench_drum<float>(size, length, repeat, ref);
+        d.budget = d.step_s / (single * (0.3 + 0.2));
+        results.push_back(d);
+      }
+    }
   }
-  fmt::print("{:<10} {:<7} {:>9} {:>8} {:>7} {:>7} {:>9}\n", "kernel", "prec", "cells", "MLUPS", "B/cell", "GB/s",
-             "roofline");
+  fmt::print("{:<10} {:<7} {:>9} {:>8} {:>8} {:>10} {:>7} {:>7} {:>9} {:>7}\n", "kernel", "prec", "cells", "MLUPS",
+             "MFLUPS", "ms/step", "B/cell", "GB/s", "roofline", "budget");
   for (Result& r : results) {
-    r.roofline = r.mlups * 1e6 * r.bytes_per_cell / (triad * 1e9);
-    fmt::print("{:<10} {:<7} {:>9} {:>8.1f} {:>7} {:>7.1f} {:>9.2f}\n", r.name, r.precision, r.cells, r.mlups,
-               r.bytes_per_cell, r.mlups * r.bytes_per_cell / 1e3, r.roofline);
+    r.roofline = r.mflups * 1e6 * r.bytes_per_cell / (triad * 1e9);
+    fmt::print("{:<10} {:<7} {:>9} {:>8.1f} {:>8.1f} {:>10.3f} {:>7} {:>7.1f} {:>9.2f} {:>7}\n", r.name, r.precision,
+               r.cells, r.mlups, r.mflups, 1e3 * r.step_s, r.bytes_per_cell, r.mflups * r.bytes_per_cell / 1e3,
+               r.roofline, r.budget >= 0 ? fmt::format("{:.2f}", r.budget) : "-");
   }
   if (!json.empty()) {
     std::string s = fmt::format("{{\"stream_triad_gb_s\": {:.4f}, \"threads\": {}, \"size\": {},\n \"kernels\": [",
@@ -154,8 +210,9 @@ int main(int argc, char** argv) {
       const Result& r = results[k];
       s += fmt::format(
           "{}\n  {{\"name\": \"{}\", \"precision\": \"{}\", \"cells\": {}, \"mlups\": {:.4f}, \"mflups\": {:.4f}, "
-          "\"bytes_per_cell\": {}, \"roofline_fraction\": {:.4f}}}",
-          k ? "," : "", r.name, r.precision, r.cells, r.mlups, r.mlups, r.bytes_per_cell, r.roofline);
+          "\"step_s\": {:.6g}, \"bytes_per_cell\": {}, \"roofline_fraction\": {:.4f}{}}}",
+          k ? "," : "", r.name, r.precision, r.cells, r.mlups, r.mflups, r.step_s, r.bytes_per_cell, r.roofline,
+          r.budget >= 0 ? fmt::format(", \"drum_budget_fraction\": {:.4f}", r.budget) : "");
     }
     s += "]}\n";
     try {

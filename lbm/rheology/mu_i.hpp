@@ -30,27 +30,37 @@ struct MuI {
 
   double mu_of_I(double I) const { return I > 0 ? mu_s + (mu_m - mu_s) / (1.0 + I0 / I) : mu_s; }
 
-  /// Branch-free, so that a loop over cells vectorises: both solves are evaluated and selected,
-  /// an unselected lane's NaN or infinity is discarded.
+  /// Each solve is branch-free, so that a loop over cells vectorises (an unselected lane's NaN or
+  /// infinity is discarded); the choice of solve is the same for every cell, so the compiler takes
+  /// it out of the loop.
   template <class T>
   LBM_INLINE T tau(index_t, const CellStress<T>& s, T tau_prev) const {
+    if (solve == TauSolve::kLagged) return tau_lagged(s, tau_prev);
+    return tau_exact(s);
+  }
+  /// The positive root of A x^2 + B x - C = 0, x = 1/(2 tau); unyielded below mu_s P.
+  template <class T>
+  LBM_INLINE T tau_exact(const CellStress<T>& s) const {
     const T half_q = T(0.5) * s.Q;
     const T ms = T(mu_s), mm = T(mu_m), i0 = T(I0);
     const T sqrt_p = std::sqrt(s.P / T(rho_p));
-    // Exact: the positive root of A x^2 + B x - C = 0, x = 1/(2 tau); unyielded below mu_s P.
     const T k = T(3) * T(d) * s.Q / (s.rho * sqrt_p);
     const T A = half_q * k;
     const T B = s.P * mm * k - half_q * (k - i0);
     const T C = i0 * (half_q - s.P * ms);
     const T disc = std::sqrt(B * B + T(4) * A * C);
     const T x = B > T(0) ? T(2) * C / (B + disc) : (disc - B) / (T(2) * A);
-    const T exact = half_q <= s.P * ms ? infinite_tau<T>() : T(0.5) / x;
-    // Lagged: the strain rate from the previous tau.
+    return half_q <= s.P * ms ? infinite_tau<T>() : T(0.5) / x;
+  }
+  /// The strain rate from the previous tau, then tau from the viscosity.
+  template <class T>
+  LBM_INLINE T tau_lagged(const CellStress<T>& s, T tau_prev) const {
+    const T ms = T(mu_s), mm = T(mu_m), i0 = T(I0);
+    const T sqrt_p = std::sqrt(s.P / T(rho_p));
     const T gd = shear_rate_from_stress(s.Q, s.rho, tau_prev);
     const T I = T(d) * gd / sqrt_p;
     const T mu = ms + (mm - ms) / (T(1) + i0 / I);
-    const T lagged = gd > T(0) ? T(0.5) + T(3) * mu * s.P / (s.rho * gd) : infinite_tau<T>();
-    return solve == TauSolve::kExact ? exact : lagged;
+    return gd > T(0) ? T(0.5) + T(3) * mu * s.P / (s.rho * gd) : infinite_tau<T>();
   }
 };
 

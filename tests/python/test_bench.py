@@ -15,21 +15,44 @@ class Bench(unittest.TestCase):
     def test_json_of_the_contract(self):
         with tempfile.TemporaryDirectory() as tmp:
             out = os.path.join(tmp, "bench.json")
-            r = subprocess.run([EXE, "--size", "8", "--repeat", "1", "--triad-mib", "4", "--threads", "1", "--json", out],
-                               capture_output=True, text=True)
+            r = subprocess.run([EXE, "--size", "8", "--repeat", "1", "--triad-mib", "4", "--threads", "1", "--json", out,
+                                "--model", "trt"], capture_output=True, text=True)
+            self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+            r = subprocess.run([EXE, "--size", "8", "--repeat", "1", "--triad-mib", "4", "--threads", "1", "--json", out,
+                                "--model", "trt_mu_i"], capture_output=True, text=True)
             self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
             with open(out) as f:
                 j = json.load(f)
         self.assertGreater(j["stream_triad_gb_s"], 0)
         self.assertEqual(j["threads"], 1)
         names = {(k["name"], k["precision"]) for k in j["kernels"]}
-        self.assertEqual(names, {(n, p) for n in ("trt", "trt_mu_i") for p in ("double", "float")})
+        self.assertEqual(names, {("trt_mu_i", p) for p in ("double", "float")})
         for k in j["kernels"]:
             self.assertEqual(k["cells"], 8 ** 3)
             self.assertGreater(k["mlups"], 0)
             self.assertEqual(k["bytes_per_cell"], 2 * 19 * (8 if k["precision"] == "double" else 4) + 1)
             self.assertAlmostEqual(k["roofline_fraction"],
                                    k["mlups"] * 1e6 * k["bytes_per_cell"] / (j["stream_triad_gb_s"] * 1e9), delta=1e-3)
+
+    def test_drum_model(self):
+        """--model drum: the single-phase mu(I) kernel and the free-surface drum on the same box, the
+        drum's time per step against the budget (fill + 0.2) x the single-phase step."""
+        with tempfile.TemporaryDirectory() as tmp:
+            out = os.path.join(tmp, "bench.json")
+            r = subprocess.run([EXE, "--size", "36", "--length", "4", "--repeat", "1", "--triad-mib", "4", "--threads",
+                                "1", "--precision", "double", "--model", "drum", "--json", out],
+                               capture_output=True, text=True)
+            self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+            with open(out) as f:
+                j = json.load(f)
+        k = {x["name"]: x for x in j["kernels"]}
+        self.assertEqual(set(k), {"trt_mu_i", "drum"})
+        self.assertEqual(k["drum"]["cells"], k["trt_mu_i"]["cells"])
+        self.assertEqual(k["drum"]["cells"], 36 * 36 * 4)
+        self.assertLess(k["drum"]["mflups"], k["drum"]["mlups"])  # only the liquid is updated
+        self.assertGreater(k["drum"]["mflups"], 0)
+        self.assertAlmostEqual(k["drum"]["drum_budget_fraction"],
+                               k["drum"]["step_s"] / (0.5 * k["trt_mu_i"]["step_s"]), delta=1e-3)
 
     def test_bad_option_is_refused(self):
         r = subprocess.run([EXE, "--precision", "half"], capture_output=True, text=True)

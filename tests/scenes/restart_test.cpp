@@ -88,8 +88,11 @@ TEST(Restart, InterruptedBySigintContinuesBitIdentical) {
   fs::remove_all(tmp);
   const auto sets = with(kDrum, {"run.end_time=1.0"});
   ASSERT_EQ(run(tmp / "whole", sets), 0);
-  std::thread killer([] {
-    std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  // Interrupt once the run has written its second snapshot: well inside the run however fast it is
+  // (a fixed delay outlived the whole run once the kernels got faster).
+  std::thread killer([&] {
+    const fs::path second = tmp / "cut" / "vtk" / "drum_000002.vti";
+    for (int k = 0; k < 60000 && !fs::exists(second); ++k) std::this_thread::sleep_for(std::chrono::milliseconds(1));
     std::raise(SIGINT);
   });
   const int rc = run(tmp / "cut", sets);
