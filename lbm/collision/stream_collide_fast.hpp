@@ -42,15 +42,25 @@ template <Real T>
 struct Streams {
   T* in[D3Q19::Q];
   T* out[D3Q19::Q];
+  const T* tau_in;  ///< the previous tau (Extras::kTau), same indexing
+  T* tau_out;       ///< the tau used (Extras::kTau)
 };
+
+/// What a sweep reads and writes per cell beyond the populations: nothing, tau (kept per cell for
+/// lagged solves and snapshots: read and written in the vectorised loop), or everything (outputs,
+/// source memory: the general path).
+enum class Extras { kNone, kTau, kAll };
 
 /// The streams of row (y, z) of pattern S. `xm`/`xp` map a direction's x-shift -c_x / +c_x to the
 /// offset added to the row base: the shift itself for the interior (indexed by x), the wrapped
 /// absolute x of one end cell (indexed by 0).
 template <Real T, Streaming S, class RowOf, class XShift>
-inline Streams<T> make_streams(const PdfField<T>* src, PdfField<T>& dst, index_t base, RowOf row_of, XShift xs) {
+inline Streams<T> make_streams(const PdfField<T>* src, PdfField<T>& dst, const T* tau_in, T* tau_out, index_t base,
+                               RowOf row_of, XShift xs) {
   using L = D3Q19;
   Streams<T> st;
+  st.tau_in = tau_in ? tau_in + base + xs(0) : nullptr;
+  st.tau_out = tau_out ? tau_out + base + xs(0) : nullptr;
   for (int i = 0; i < L::Q; ++i) {
     const auto& c = L::c[i];
     const int o = L::opposite(i);
@@ -81,7 +91,7 @@ struct FastInputs {
 
 /// One cell: reads st.in[i][x] (i = 0..18), collides, writes its post-collision population i to
 /// st.out[i][x]. Returns the clip code (CellCollision::clip).
-template <Real T, bool Extras, class Collision, class Rheology>
+template <Real T, Extras E, class Collision, class Rheology>
 LBM_INLINE int fast_cell(const Streams<T>& st, index_t x, index_t n, bool interface, const FastInputs<T>& a,
                          const CollisionConstants<T>& k, const Collision& collision, const Rheology& rheology) {
   using L = D3Q19;
@@ -89,7 +99,8 @@ LBM_INLINE int fast_cell(const Streams<T>& st, index_t x, index_t n, bool interf
   unroll<0, L::Q>([&](auto i) LBM_INLINE_LAMBDA { f[i] = st.in[i][x]; });
   if (!interface) f[0] -= k.rest_shift;
   T weight = T(1), p_floor = k.p_min, c_mem = k.stress_correction, tau_prev = T(0);
-  if constexpr (Extras) {
+  if constexpr (E == Extras::kTau) tau_prev = st.tau_in[x];
+  if constexpr (E == Extras::kAll) {
     if (interface && a.fill) weight = a.fill[n];
     if (interface && a.overburden) p_floor = std::max(k.p_min, a.overburden[n]);
     if (a.source_memory) c_mem = a.source_memory[n];
@@ -98,7 +109,8 @@ LBM_INLINE int fast_cell(const Streams<T>& st, index_t x, index_t n, bool interf
   const CellCollision<T> r =
       collide_cell<T>(f, post, n, interface, weight, p_floor, c_mem, tau_prev, k, collision, rheology);
   unroll<0, L::Q>([&](auto i) LBM_INLINE_LAMBDA { st.out[i][x] = post[i]; });
-  if constexpr (Extras) {
+  if constexpr (E == Extras::kTau) st.tau_out[x] = r.tau;
+  if constexpr (E == Extras::kAll) {
     const T kp = T(1) - T(0.5) * r.wp;
     if (a.source_memory) a.source_memory[n] = (T(1) - r.wp) * a.source_memory[n] + kp;
     if (a.out.tau) a.out.tau[n] = r.tau;
@@ -113,7 +125,7 @@ LBM_INLINE int fast_cell(const Streams<T>& st, index_t x, index_t n, bool interf
   return r.clip;
 }
 
-template <Real T, Streaming S, bool Extras, class Collision, class Rheology>
+template <Real T, Streaming S, Extras E, class Collision, class Rheology>
 ClipCounts fast_sweep(const PdfField<T>* src, PdfField<T>& dst, const ActiveRows& ranges, const FastInputs<T>& a,
                       const CollisionConstants<T>& k, const Collision& collision, const Rheology& rheology) {
   const Grid& g = dst.grid();
@@ -131,7 +143,8 @@ ClipCounts fast_sweep(const PdfField<T>* src, PdfField<T>& dst, const ActiveRows
       return index_t(g.nx) * (Grid::wrap(y + dy, g.ny) + index_t(g.ny) * Grid::wrap(z + dz, g.nz));
     };
     // Interior streams, indexed by x (valid for 1 <= x <= nx - 2).
-    const Streams<T> st = make_streams<T, S>(src, dst, base, row_of, [](int shift) { return index_t(shift); });
+    const Streams<T> st =
+        make_streams<T, S>(src, dst, a.tau_prev, a.out.tau, base, row_of, [](int shift) { return index_t(shift); });
     auto count = [&](int clip) {
       at_min += clip == 1, at_max += clip >= 2, unyielded += clip == 3;
       ++updated;
@@ -140,12 +153,12 @@ ClipCounts fast_sweep(const PdfField<T>* src, PdfField<T>& dst, const ActiveRows
     // x-neighbours wrap periodically (streams for that one cell).
     auto single = [&](int x, bool interface) {
       const bool end = x == 0 || x == g.nx - 1;
-      const Streams<T> se = end ? make_streams<T, S>(src, dst, base, row_of,
+      const Streams<T> se = end ? make_streams<T, S>(src, dst, a.tau_prev, a.out.tau, base, row_of,
                                                      [&](int shift) { return index_t(Grid::wrap(x + shift, g.nx)); })
                                 : st;
       const index_t at = end ? 0 : x;
-      count(interface ? fast_cell<T, true>(se, at, base + x, true, a, k, collision, rheology)
-                      : fast_cell<T, Extras>(se, at, base + x, false, a, k, collision, rheology));
+      count(interface ? fast_cell<T, Extras::kAll>(se, at, base + x, true, a, k, collision, rheology)
+                      : fast_cell<T, E>(se, at, base + x, false, a, k, collision, rheology));
     };
     const int interior_hi = std::min(hi, g.nx - 2);
     for (int x = lo; x <= hi;) {
@@ -165,7 +178,7 @@ ClipCounts fast_sweep(const PdfField<T>* src, PdfField<T>& dst, const ActiveRows
       int run_min = 0, run_max = 0, run_uny = 0;
 #pragma omp simd reduction(+ : run_min, run_max, run_uny)
       for (int c = x; c <= end; ++c) {
-        const int clip = fast_cell<T, Extras>(st, c, base + c, false, a, k, collision, rheology);
+        const int clip = fast_cell<T, E>(st, c, base + c, false, a, k, collision, rheology);
         run_min += clip == 1, run_max += clip >= 2, run_uny += clip == 3;
       }
       at_min += run_min, at_max += run_max, unyielded += run_uny, updated += end - x + 1;
@@ -178,9 +191,9 @@ ClipCounts fast_sweep(const PdfField<T>* src, PdfField<T>& dst, const ActiveRows
 }  // namespace detail
 
 /// One fused stream-collide sweep of the pattern `S` (kPull: src -> dst; AA: dst in place, src
-/// unused) over the cells inside `ranges`. Arguments as for stream_collide_reference; the kernel
-/// without per-cell extras (no outputs, fill, overburden, lagged tau or source memory) is the
-/// vectorised one.
+/// unused) over the cells inside `ranges`. Arguments as for stream_collide_reference; the runs of
+/// fluid cells are vectorised unless outputs or the source memory are asked for (tau kept per cell
+/// is read and written in the vectorised loop).
 template <Streaming S, Real T, class Collision, class Rheology>
 ClipCounts stream_collide_fast(std::type_identity_t<const PdfField<T>>* src, PdfField<T>& dst, const FlagField& flags,
                                const ActiveRows& ranges, const Collision& collision, const Rheology& rheology,
@@ -192,10 +205,13 @@ ClipCounts stream_collide_fast(std::type_identity_t<const PdfField<T>>* src, Pdf
   const CollisionConstants<T> k = collision_constants<T>(p, second_moment);
   const bool memory = p.force_stress == ForceStress::kSteady && source_memory;
   const detail::FastInputs<T> a{flags.data(), fill, overburden, tau_prev, memory ? source_memory : nullptr, out};
-  const bool extras =
-      fill || overburden || tau_prev || memory || out.tau || out.shear_rate || out.pressure || out.stress;
-  if (extras) return detail::fast_sweep<T, S, true>(src, dst, ranges, a, k, collision, rheology);
-  return detail::fast_sweep<T, S, false>(src, dst, ranges, a, k, collision, rheology);
+  // Fill and overburden concern interface cells only, which always take the one-by-one path with
+  // every input; the runs of fluid cells need the general path only for the per-cell extras.
+  using detail::Extras;
+  const bool all = memory || out.shear_rate || out.pressure || out.stress || (!tau_prev != !out.tau);
+  if (all) return detail::fast_sweep<T, S, Extras::kAll>(src, dst, ranges, a, k, collision, rheology);
+  if (tau_prev) return detail::fast_sweep<T, S, Extras::kTau>(src, dst, ranges, a, k, collision, rheology);
+  return detail::fast_sweep<T, S, Extras::kNone>(src, dst, ranges, a, k, collision, rheology);
 }
 
 }  // namespace lbm

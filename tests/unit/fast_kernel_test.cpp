@@ -73,7 +73,8 @@ double worst_liquid(const PdfField<T>& ref, const Post& post, const FlagField& f
 }
 
 template <Real T, class Rheology>
-void check_pull(const Rheology& rheology, bool free_surface, bool outputs, ForceStress fs) {
+void check_pull(const Rheology& rheology, bool free_surface, int outputs, ForceStress fs) {
+  // outputs: 0 none, 1 tau only (the vectorised path with tau kept), 2 every output
   const Grid g{13, 7, 6};
   RandomState<T> s(g, 11, free_surface);
   Case c;
@@ -82,7 +83,8 @@ void check_pull(const Rheology& rheology, bool free_surface, bool outputs, Force
   std::vector<T> tau_a(n, T(1)), tau_b(n, T(1)), mem_a(n, T(0.3)), mem_b(n, T(0.3));
   std::vector<T> sr_a(n), sr_b(n), pr_a(n), pr_b(n), st_a(6 * n), st_b(6 * n);
   StepOutputs<T> out_a{}, out_b{};
-  if (outputs) {
+  if (outputs == 1) out_a.tau = tau_a.data(), out_b.tau = tau_b.data();
+  if (outputs == 2) {
     out_a = {tau_a.data(), sr_a.data(), pr_a.data(), st_a.data()};
     out_b = {tau_b.data(), sr_b.data(), pr_b.data(), st_b.data()};
   }
@@ -107,6 +109,7 @@ void check_pull(const Rheology& rheology, bool free_surface, bool outputs, Force
     EXPECT_NEAR(mem_a[k], mem_b[k], tolerance<T>());
     if (!outputs) continue;
     EXPECT_NEAR(tau_a[k], tau_b[k], tolerance<T>() * std::max(1.0, double(tau_a[k])));
+    if (outputs == 1) continue;
     EXPECT_NEAR(pr_a[k], pr_b[k], tolerance<T>());
     EXPECT_NEAR(sr_a[k], sr_b[k], tolerance<T>());
     for (int d = 0; d < 6; ++d) EXPECT_NEAR(st_a[6 * k + d], st_b[6 * k + d], tolerance<T>());
@@ -117,7 +120,7 @@ TEST(FastKernel, PullMatchesTheReference) {
   MuI m;
   m.d = 1.5, m.rho_p = 1 / 0.6;
   for (bool fs : {false, true})
-    for (bool outputs : {false, true}) {
+    for (int outputs : {0, 1, 2}) {
       SCOPED_TRACE(testing::Message() << "free surface " << fs << ", outputs " << outputs);
       check_pull<double>(m, fs, outputs, ForceStress::kFirstMoment);
       check_pull<float>(m, fs, outputs, ForceStress::kFirstMoment);
@@ -126,7 +129,8 @@ TEST(FastKernel, PullMatchesTheReference) {
     }
   MuI lagged = m;
   lagged.solve = TauSolve::kLagged;
-  check_pull<double>(lagged, false, true, ForceStress::kFirstMoment);
+  check_pull<double>(lagged, false, 1, ForceStress::kFirstMoment);
+  check_pull<float>(lagged, true, 1, ForceStress::kFirstMoment);
 }
 
 /// Two reference steps (A -> B -> C) against an AA even and an AA odd step in place. Between the
