@@ -174,17 +174,27 @@ TEST(FastKernel, InPlaceAAStepsMatchTheReference) {
   }
 }
 
+/// A periodic slab of a drum: a rotating cylinder wall (interpolated, moving) under gravity along -y.
+SolverSetup drum_setup(const Grid& grid, const Vec3& centre, double radius, double omega, double ay) {
+  SolverSetup s;
+  s.grid = grid;
+  s.walls = {cylinder_inner_wall(centre, radius, rotating_about_z(centre, omega))};
+  s.kernel.ay = ay;
+  s.kernel.bounds = {0.505, 300.0, 1e-9};
+  return s;
+}
+
+MuI grains() {
+  MuI m;
+  m.d = 1.0, m.rho_p = 1 / 0.6;
+  return m;
+}
+
 /// The single-phase solver (AA in place) and the free-surface solver (two lattices) with every cell
 /// liquid run the same physics: a drum with moving interpolated walls under gravity, mu(I).
 TEST(FastKernel, InPlaceSolverMatchesTheTwoLatticeSolverInADrum) {
-  SolverSetup s;
-  s.grid = {24, 24, 3};
-  const Vec3 centre(11.6, 11.3, 0);
-  s.walls = {cylinder_inner_wall(centre, 10.2, rotating_about_z(centre, -0.004))};
-  s.kernel.ay = -2e-5;
-  s.kernel.bounds = {0.505, 300.0, 1e-9};
-  MuI m;
-  m.d = 1.0, m.rho_p = 1 / 0.6;
+  const SolverSetup s = drum_setup({24, 24, 3}, Vec3(11.6, 11.3, 0), 10.2, -0.004, -2e-5);
+  const MuI m = grains();
   LatticeSolver<double, TRT, MuI> inplace(s, TRT{}, m);
   FreeSurfaceSolver<double, TRT, MuI> two(s, TRT{}, m);
   auto state = [&](int, int y, int) {
@@ -212,14 +222,8 @@ TEST(FastKernel, InPlaceSolverMatchesTheTwoLatticeSolverInADrum) {
 /// The free-surface solver with the vectorised kernel and with the reference kernel: a half-full
 /// rotating drum (interface cells, conversions, gas), mu(I), 60 steps.
 TEST(FastKernel, FreeSurfaceDrumMatchesTheReferenceKernel) {
-  SolverSetup s;
-  s.grid = {30, 30, 4};
-  const Vec3 centre(14.5, 14.5, 0);
-  s.walls = {cylinder_inner_wall(centre, 13.0, rotating_about_z(centre, -0.01))};
-  s.kernel.ay = -1e-4;
-  s.kernel.bounds = {0.505, 300.0, 1e-9};
-  MuI m;
-  m.d = 1.0, m.rho_p = 1 / 0.6;
+  const SolverSetup s = drum_setup({30, 30, 4}, Vec3(14.5, 14.5, 0), 13.0, -0.01, -1e-4);
+  const MuI m = grains();
   auto run = [&](bool reference) {
     SolverSetup setup = s;
     setup.reference_kernel = reference;
