@@ -28,7 +28,9 @@ if(LBM_NATIVE AND NOT LBM_SANITIZE)
   add_compile_options(-march=native)
 endif()
 if(LBM_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # -O1: the unrolled, inlined kernels in all their template variants took about 20 minutes to
+  # build at -O2 under the sanitizers (docs/performance.md); -O1 keeps ASan's usual set-up.
+  add_compile_options(-O1 -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

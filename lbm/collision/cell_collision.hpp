@@ -64,17 +64,19 @@ LBM_INLINE CellCollision<T> collide_cell(const T (&f)[D3Q19::Q], T (&g)[D3Q19::Q
   const T cs2 = T(L::cs2);
   T drho = 0, jx = 0, jy = 0, jz = 0;
   T pxx = 0, pyy = 0, pzz = 0, pxy = 0, pxz = 0, pyz = 0;
+  // Only the nonzero velocity components enter (add_scaled: no instruction for a zero one).
   unroll<0, L::Q>([&](auto ic) LBM_INLINE_LAMBDA {
     constexpr int i = ic;
-    const T cx = T(L::c[i][0]), cy = T(L::c[i][1]), cz = T(L::c[i][2]);
+    constexpr int cx = L::c[i][0], cy = L::c[i][1], cz = L::c[i][2];
     drho += f[i];
-    jx += cx * f[i], jy += cy * f[i], jz += cz * f[i];
-    pxx += cx * cx * f[i], pyy += cy * cy * f[i], pzz += cz * cz * f[i];
-    pxy += cx * cy * f[i], pxz += cx * cz * f[i], pyz += cy * cz * f[i];
+    add_scaled<cx>(jx, f[i]), add_scaled<cy>(jy, f[i]), add_scaled<cz>(jz, f[i]);
+    add_scaled<cx * cx>(pxx, f[i]), add_scaled<cy * cy>(pyy, f[i]), add_scaled<cz * cz>(pzz, f[i]);
+    add_scaled<cx * cy>(pxy, f[i]), add_scaled<cx * cz>(pxz, f[i]), add_scaled<cy * cz>(pyz, f[i]);
   });
   const T rho = T(1) + drho;
   const T fx = weight * rho * k.ax, fy = weight * rho * k.ay, fz = weight * rho * k.az;
-  const T ux = (jx + T(0.5) * fx) / rho, uy = (jy + T(0.5) * fy) / rho, uz = (jz + T(0.5) * fz) / rho;
+  const T inv_rho = T(1) / rho;
+  const T ux = (jx + T(0.5) * fx) * inv_rho, uy = (jy + T(0.5) * fy) * inv_rho, uz = (jz + T(0.5) * fz) * inv_rho;
   const T usq = ux * ux + uy * uy + uz * uz;
 
   // Force-corrected non-equilibrium second moment (the shift's w_i c c sums to c_s^2 I):
@@ -110,15 +112,19 @@ LBM_INLINE CellCollision<T> collide_cell(const T (&f)[D3Q19::Q], T (&g)[D3Q19::Q
   // in float the rounding of the equilibrium's second-order terms does not cancel and left a
   // systematic mass drift (1e-6 per 2e4 steps in a sloshing tank) before this was done.
   double moved = 0, mass_in = double(f[0]);
+  // Per pair (i, opposite i = i + 1): the even and odd parts of the equilibrium and of Guo's term
+  // (c_i.u and c_i.F are odd in c_i), from their shared parts.
+  const T eq_base = drho - T(1.5) * rho * usq;
+  const T guo_base = T(-3) * (ux * fx + uy * fy + uz * fz);
+  const T src_p = k.even_source * kp;
   unroll<1, L::Q, 2>([&](auto ic) LBM_INLINE_LAMBDA {
     constexpr int i = ic, ib = i + 1;
-    const T geq_i = equilibrium_shifted<T>(i, drho, rho, ux, uy, uz, usq);
-    const T geq_b = equilibrium_shifted<T>(ib, drho, rho, ux, uy, uz, usq);
+    const T cu = dot_c<i>(ux, uy, uz), cf = dot_c<i>(fx, fy, fz);
     const T fp = T(0.5) * (f[i] + f[ib]), fm = T(0.5) * (f[i] - f[ib]);
-    const T ep = T(0.5) * (geq_i + geq_b), em = T(0.5) * (geq_i - geq_b);
-    const GuoTerms<T> F = guo_terms<T>(i, ux, uy, uz, fx, fy, fz);  // F(ib) = (even, -odd)
-    const T dp = -wp * (fp - ep) + k.even_source * kp * F.even;
-    const T dm = -wm * (fm - em) + km * F.odd;
+    const EvenOdd<T> e = equilibrium_pair<i>(eq_base, rho, cu);
+    const GuoTerms<T> F = guo_pair<i>(guo_base, cu, cf);
+    const T dp = -wp * (fp - e.even) + src_p * F.even;
+    const T dm = -wm * (fm - e.odd) + km * F.odd;
     const T out_i = f[i] + dp + dm, out_b = f[ib] + dp - dm;
     g[i] = out_i;
     g[ib] = out_b;

@@ -22,8 +22,9 @@ struct TRT {
   double magic = 3.0 / 16.0;  ///< Lambda = (tau+ - 1/2)(tau- - 1/2)
   template <class T>
   LBM_INLINE T omega_minus(T tau_plus) const {
-    const T tau_minus = T(0.5) + T(magic) / (tau_plus - T(0.5));
-    return T(1) / tau_minus;
+    // 1 / tau-, tau- = 1/2 + Lambda / (tau+ - 1/2): one division.
+    const T a = tau_plus - T(0.5);
+    return a / (T(0.5) * a + T(magic));
   }
 };
 

@@ -17,4 +17,17 @@ LBM_INLINE T equilibrium_shifted(int i, T drho, T rho, T ux, T uy, T uz, T usq) 
   return T(L::w[i]) * (drho + rho * (T(3) * cu + T(4.5) * cu * cu - T(1.5) * usq));
 }
 
+/// The even and odd parts of g_i^eq for a pair (i, opposite i) of compile-time direction i:
+///   even = w_i [drho + rho (4.5 (c.u)^2 - 1.5 u^2)],  odd = 3 w_i rho c.u.
+/// `base` = drho - 1.5 rho u^2 is shared by every pair (the collision computes it once).
+template <class T>
+struct EvenOdd {
+  T even, odd;
+};
+template <int I, class T>
+LBM_INLINE EvenOdd<T> equilibrium_pair(T base, T rho, T cu) {
+  constexpr T w = T(D3Q19::w[I]);
+  return {w * (base + T(4.5) * rho * cu * cu), (T(3) * w) * rho * cu};
+}
+
 }  // namespace lbm

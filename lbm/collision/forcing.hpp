@@ -31,4 +31,12 @@ LBM_INLINE GuoTerms<T> guo_terms(int i, T ux, T uy, T uz, T fx, T fy, T fz) {
   return {w * (T(-3) * uf + T(9) * cu * cf), w * T(3) * cf};
 }
 
+/// guo_terms for a compile-time direction I, with c.u and c.F given and `base` = -3 u.F shared
+/// by every direction.
+template <int I, class T>
+LBM_INLINE GuoTerms<T> guo_pair(T base, T cu, T cf) {
+  constexpr T w = T(D3Q19::w[I]);
+  return {w * (base + T(9) * cu * cf), (T(3) * w) * cf};
+}
+
 }  // namespace lbm

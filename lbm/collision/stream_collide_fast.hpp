@@ -90,10 +90,12 @@ struct FastInputs {
 };
 
 /// One cell: reads st.in[i][x] (i = 0..18), collides, writes its post-collision population i to
-/// st.out[i][x]. Returns the clip code (CellCollision::clip).
+/// st.out[i][x] if `store` (a masked lane of a run's last vector writes nothing). Returns the clip
+/// code (CellCollision::clip).
 template <Real T, Extras E, class Collision, class Rheology>
 LBM_INLINE int fast_cell(const Streams<T>& st, index_t x, index_t n, bool interface, const FastInputs<T>& a,
-                         const CollisionConstants<T>& k, const Collision& collision, const Rheology& rheology) {
+                         const CollisionConstants<T>& k, const Collision& collision, const Rheology& rheology,
+                         bool store = true) {
   using L = D3Q19;
   T f[L::Q], post[L::Q];
   unroll<0, L::Q>([&](auto i) LBM_INLINE_LAMBDA { f[i] = st.in[i][x]; });
@@ -108,9 +110,12 @@ LBM_INLINE int fast_cell(const Streams<T>& st, index_t x, index_t n, bool interf
   }
   const CellCollision<T> r =
       collide_cell<T>(f, post, n, interface, weight, p_floor, c_mem, tau_prev, k, collision, rheology);
-  unroll<0, L::Q>([&](auto i) LBM_INLINE_LAMBDA { st.out[i][x] = post[i]; });
-  if constexpr (E == Extras::kTau) st.tau_out[x] = r.tau;
+  if (store) {
+    unroll<0, L::Q>([&](auto i) LBM_INLINE_LAMBDA { st.out[i][x] = post[i]; });
+    if constexpr (E == Extras::kTau) st.tau_out[x] = r.tau;
+  }
   if constexpr (E == Extras::kAll) {
+    if (!store) return r.clip;
     const T kp = T(1) - T(0.5) * r.wp;
     if (a.source_memory) a.source_memory[n] = (T(1) - r.wp) * a.source_memory[n] + kp;
     if (a.out.tau) a.out.tau[n] = r.tau;
@@ -125,65 +130,158 @@ LBM_INLINE int fast_cell(const Streams<T>& st, index_t x, index_t n, bool interf
   return r.clip;
 }
 
+/// Cells that cannot go through a run's contiguous vector (interface cells; the wrapped end cells
+/// of a periodic row in the pull and odd AA steps) are gathered, V at a time, into this buffer,
+/// collided there by the same vectorised loop, and their results scattered back. Deferring them
+/// within the sweep is safe: every cell reads and writes only slots that no other cell touches in
+/// the same sweep (the pull reads A and writes its own cell of B; AA as above).
+template <Real T, int V>
+struct CellBatch {
+  static constexpr int Q = D3Q19::Q;
+  alignas(64) T in[Q][V];
+  alignas(64) T out[Q][V];
+  alignas(64) T tau_in[V];
+  alignas(64) T tau_out[V];
+  T* dst[Q][V];
+  T* tau_dst[V];
+  index_t n[V];
+  int count = 0;
+
+  /// Queues cell `n`, whose streams are `s` at index `at`; returns true when the batch is full.
+  LBM_INLINE bool add(const Streams<T>& s, index_t at, index_t cell) {
+    const int l = count++;
+    for (int i = 0; i < Q; ++i) in[i][l] = s.in[i][at], dst[i][l] = s.out[i] + at;
+    tau_in[l] = s.tau_in ? s.tau_in[at] : T(0);
+    tau_dst[l] = s.tau_out ? s.tau_out + at : nullptr;
+    n[l] = cell;
+    return count == V;
+  }
+};
+
+/// Collides the queued cells (all lanes run; the unused ones repeat lane 0 and store nothing) and
+/// scatters their populations (and tau) to where they belong; adds their clip codes to `c`.
+template <Real T, Extras E, int V, class Collision, class Rheology>
+void flush_batch(CellBatch<T, V>& b, bool interface, const FastInputs<T>& a, const CollisionConstants<T>& k,
+                 const Collision& collision, const Rheology& rheology, std::int64_t (&c)[4]) {
+  constexpr int Q = D3Q19::Q;
+  if (b.count == 0) return;
+  for (int l = b.count; l < V; ++l) {
+    for (int i = 0; i < Q; ++i) b.in[i][l] = b.in[i][0];
+    b.tau_in[l] = b.tau_in[0], b.n[l] = b.n[0];
+  }
+  Streams<T> sb;
+  for (int i = 0; i < Q; ++i) sb.in[i] = b.in[i], sb.out[i] = b.out[i];
+  sb.tau_in = b.tau_in, sb.tau_out = b.tau_out;
+  const int count = b.count;
+  int run_min = 0, run_max = 0, run_uny = 0;
+#pragma omp simd reduction(+ : run_min, run_max, run_uny)
+  for (int l = 0; l < V; ++l) {
+    const bool mine = l < count;
+    const int clip = fast_cell<T, E>(sb, l, b.n[l], interface, a, k, collision, rheology, mine);
+    run_min += mine && clip == 1, run_max += mine && clip >= 2, run_uny += mine && clip == 3;
+  }
+  for (int l = 0; l < count; ++l) {
+    for (int i = 0; i < Q; ++i) *b.dst[i][l] = b.out[i][l];
+    if constexpr (E == Extras::kTau) *b.tau_dst[l] = b.tau_out[l];
+  }
+  c[0] += run_min, c[1] += run_max, c[2] += run_uny, c[3] += count;
+  b.count = 0;
+}
+
 template <Real T, Streaming S, Extras E, class Collision, class Rheology>
 ClipCounts fast_sweep(const PdfField<T>* src, PdfField<T>& dst, const ActiveRows& ranges, const FastInputs<T>& a,
                       const CollisionConstants<T>& k, const Collision& collision, const Rheology& rheology) {
   const Grid& g = dst.grid();
   const int rows = g.ny * g.nz;
+  constexpr int V = 64 / sizeof(T);  // lanes of one 512-bit vector
   std::int64_t at_min = 0, at_max = 0, unyielded = 0, updated = 0;
-#pragma omp parallel for schedule(static) reduction(+ : at_min, at_max, unyielded, updated) if (g.size() > 4096)
-  for (int row = 0; row < rows; ++row) {
-    const int lo = ranges.lo(row), hi = ranges.hi(row);
-    if (hi < lo) continue;
-    const int y = row % g.ny, z = row / g.ny;
-    const index_t base = index_t(row) * g.nx;
-    const std::uint8_t* flags = a.flags + base;
-    // Row base of the cell at (y + dy, z + dz).
-    auto row_of = [&](int dy, int dz) {
-      return index_t(g.nx) * (Grid::wrap(y + dy, g.ny) + index_t(g.ny) * Grid::wrap(z + dz, g.nz));
-    };
-    // Interior streams, indexed by x (valid for 1 <= x <= nx - 2).
-    const Streams<T> st =
-        make_streams<T, S>(src, dst, a.tau_prev, a.out.tau, base, row_of, [](int shift) { return index_t(shift); });
-    auto count = [&](int clip) {
-      at_min += clip == 1, at_max += clip >= 2, unyielded += clip == 3;
-      ++updated;
-    };
-    // One cell through the scalar path: an interface cell, or an end cell of the row, whose
-    // x-neighbours wrap periodically (streams for that one cell).
-    auto single = [&](int x, bool interface) {
-      const bool end = x == 0 || x == g.nx - 1;
-      const Streams<T> se = end ? make_streams<T, S>(src, dst, a.tau_prev, a.out.tau, base, row_of,
-                                                     [&](int shift) { return index_t(Grid::wrap(x + shift, g.nx)); })
-                                : st;
-      const index_t at = end ? 0 : x;
-      count(interface ? fast_cell<T, Extras::kAll>(se, at, base + x, true, a, k, collision, rheology)
-                      : fast_cell<T, E>(se, at, base + x, false, a, k, collision, rheology));
-    };
-    const int interior_hi = std::min(hi, g.nx - 2);
-    for (int x = lo; x <= hi;) {
-      const std::uint8_t flag = flags[x];
-      if (!(flag & kLiquid)) {  // wall or gas: not collided, its slots untouched
-        ++x;
-        continue;
-      }
-      if ((flag & kInterface) || x == 0 || x >= g.nx - 1) {
-        single(x, flag & kInterface);
-        ++x;
-        continue;
-      }
-      // A run of fluid cells inside the row: the vectorised loop, no branch per cell.
-      int end = x;
-      while (end < interior_hi && (flags[end + 1] & kFluid)) ++end;
-      int run_min = 0, run_max = 0, run_uny = 0;
+#pragma omp parallel reduction(+ : at_min, at_max, unyielded, updated) if (g.size() > 4096)
+  {
+    // Per thread: the queued interface cells (every input and output) and wrapped end cells.
+    CellBatch<T, V> interface_batch, end_batch;
+    std::int64_t batched[4] = {0, 0, 0, 0};
+#pragma omp for schedule(static) nowait
+    for (int row = 0; row < rows; ++row) {
+      const int lo = ranges.lo(row), hi = ranges.hi(row);
+      if (hi < lo) continue;
+      const int y = row % g.ny, z = row / g.ny;
+      const index_t base = index_t(row) * g.nx;
+      const std::uint8_t* flags = a.flags + base;
+      // Row base of the cell at (y + dy, z + dz).
+      auto row_of = [&](int dy, int dz) {
+        return index_t(g.nx) * (Grid::wrap_near(y + dy, g.ny) + index_t(g.ny) * Grid::wrap_near(z + dz, g.nz));
+      };
+      // Interior streams, indexed by x (valid for 1 <= x <= nx - 2).
+      const Streams<T> st =
+          make_streams<T, S>(src, dst, a.tau_prev, a.out.tau, base, row_of, [](int shift) { return index_t(shift); });
+      // One cell queued for a batch: an interface cell, or an end cell of the row, whose
+      // x-neighbours wrap periodically (streams for that one cell).
+      auto single = [&](int x, bool interface) {
+        const bool end = x == 0 || x == g.nx - 1;
+        const Streams<T> se =
+            end ? make_streams<T, S>(src, dst, a.tau_prev, a.out.tau, base, row_of,
+                                     [&](int shift) { return index_t(Grid::wrap_near(x + shift, g.nx)); })
+                : st;
+        const index_t at = end ? 0 : x;
+        if (interface) {
+          if (interface_batch.add(se, at, base + x))
+            flush_batch<T, Extras::kAll>(interface_batch, true, a, k, collision, rheology, batched);
+        } else if (end_batch.add(se, at, base + x)) {
+          flush_batch<T, E>(end_batch, false, a, k, collision, rheology, batched);
+        }
+      };
+      // The even AA step reads and writes the cell's own slots only: its end cells need no wrap.
+      constexpr bool local = S == Streaming::kAAEven;
+      const int first_vec = local ? 0 : 1, last_vec = local ? g.nx - 1 : g.nx - 2;
+      const int interior_hi = std::min(hi, last_vec);
+      for (int x = lo; x <= hi;) {
+        const std::uint8_t flag = flags[x];
+        if (!(flag & kLiquid)) {  // wall or gas: not collided, its slots untouched
+          ++x;
+          continue;
+        }
+        if ((flag & kInterface) || x < first_vec || x > last_vec) {
+          single(x, flag & kInterface);
+          ++x;
+          continue;
+        }
+        // A run of fluid cells inside the row: whole vectors of V cells, no branch per cell.
+        int end = x;
+        while (end < interior_hi && (flags[end + 1] & kFluid)) ++end;
+        const int whole_end = x + (end - x + 1) / V * V;  // one past the last whole vector
+        int run_min = 0, run_max = 0, run_uny = 0;
 #pragma omp simd reduction(+ : run_min, run_max, run_uny)
-      for (int c = x; c <= end; ++c) {
-        const int clip = fast_cell<T, E>(st, c, base + c, false, a, k, collision, rheology);
-        run_min += clip == 1, run_max += clip >= 2, run_uny += clip == 3;
+        for (int c = x; c < whole_end; ++c) {
+          const int clip = fast_cell<T, E>(st, c, base + c, false, a, k, collision, rheology);
+          run_min += clip == 1, run_max += clip >= 2, run_uny += clip == 3;
+        }
+        // The rest (fewer than V cells): one more vector over a window of V cells inside the row
+        // that ends on the run's last cell, storing only the rest's lanes. The other lanes read
+        // valid slots (cells done already, walls, gas) and store nothing; so every cell is
+        // collided exactly once and the in-place steps stay correct. Rows shorter than V: one by one.
+        if (whole_end <= end) {
+          const int w0 = std::max(first_vec, end - V + 1);
+          if (w0 + V - 1 <= last_vec) {
+#pragma omp simd reduction(+ : run_min, run_max, run_uny)
+            for (int c = w0; c < w0 + V; ++c) {
+              const bool mine = c >= whole_end && c <= end;
+              const int clip = fast_cell<T, E>(st, c, base + c, false, a, k, collision, rheology, mine);
+              run_min += mine && clip == 1, run_max += mine && clip >= 2, run_uny += mine && clip == 3;
+            }
+          } else {
+            for (int c = whole_end; c <= end; ++c) {
+              const int clip = fast_cell<T, E>(st, c, base + c, false, a, k, collision, rheology);
+              run_min += clip == 1, run_max += clip >= 2, run_uny += clip == 3;
+            }
+          }
+        }
+        at_min += run_min, at_max += run_max, unyielded += run_uny, updated += end - x + 1;
+        x = end + 1;
       }
-      at_min += run_min, at_max += run_max, unyielded += run_uny, updated += end - x + 1;
-      x = end + 1;
     }
+    flush_batch<T, Extras::kAll>(interface_batch, true, a, k, collision, rheology, batched);
+    flush_batch<T, E>(end_batch, false, a, k, collision, rheology, batched);
+    at_min += batched[0], at_max += batched[1], unyielded += batched[2], updated += batched[3];
   }
   return {at_min, at_max, unyielded, updated};
 }

@@ -73,7 +73,7 @@ class ActiveRows {
       int a = g.nx, b = -1;
       for (int dz = -1; dz <= 1; ++dz)
         for (int dy = -1; dy <= 1; ++dy) {
-          const int rr = Grid::wrap(y + dy, g.ny) + g.ny * Grid::wrap(z + dz, g.nz);
+          const int rr = Grid::wrap_near(y + dy, g.ny) + g.ny * Grid::wrap_near(z + dz, g.nz);
           a = std::min(a, llo[std::size_t(rr)]), b = std::max(b, lhi[std::size_t(rr)]);
         }
       if (b < a) {  // no liquid near this row

@@ -45,4 +45,38 @@ inline __attribute__((always_inline)) void unroll(Fn&& fn) {
   }
 }
 
+/// c_i . (x, y, z) for a compile-time direction i, with only the nonzero components of c_i: GCC
+/// may not drop a 0 * x (x could be NaN or infinite) without -ffast-math, and the zero terms were a
+/// third of the collision's arithmetic (docs/performance.md).
+template <int I, class T>
+inline __attribute__((always_inline)) T dot_c(T x, T y, T z) {
+  constexpr int cx = D3Q19::c[I][0], cy = D3Q19::c[I][1], cz = D3Q19::c[I][2];
+  T s = T(0);
+  bool first = true;
+  auto add = [&](auto coef, T v) __attribute__((always_inline)) {
+    constexpr int k = decltype(coef)::value;
+    if constexpr (k != 0) {
+      const T term = k == 1 ? v : k == -1 ? -v : T(k) * v;
+      s = first ? term : s + term;
+      first = false;
+    }
+  };
+  add(std::integral_constant<int, cx>{}, x);
+  add(std::integral_constant<int, cy>{}, y);
+  add(std::integral_constant<int, cz>{}, z);
+  return s;
+}
+
+/// acc += k * v for a compile-time integer k, with no instruction when k = 0.
+template <int K, class T>
+inline __attribute__((always_inline)) void add_scaled(T& acc, T v) {
+  if constexpr (K == 1) {
+    acc += v;
+  } else if constexpr (K == -1) {
+    acc -= v;
+  } else if constexpr (K != 0) {
+    acc += T(K) * v;
+  }
+}
+
 }  // namespace lbm

@@ -43,23 +43,26 @@ struct MuI {
   LBM_INLINE T tau_exact(const CellStress<T>& s) const {
     const T half_q = T(0.5) * s.Q;
     const T ms = T(mu_s), mm = T(mu_m), i0 = T(I0);
-    const T sqrt_p = std::sqrt(s.P / T(rho_p));
+    const T sqrt_p = std::sqrt(s.P * T(1.0 / rho_p));
     const T k = T(3) * T(d) * s.Q / (s.rho * sqrt_p);
     const T A = half_q * k;
     const T B = s.P * mm * k - half_q * (k - i0);
     const T C = i0 * (half_q - s.P * ms);
     const T disc = std::sqrt(B * B + T(4) * A * C);
-    const T x = B > T(0) ? T(2) * C / (B + disc) : (disc - B) / (T(2) * A);
-    return half_q <= s.P * ms ? infinite_tau<T>() : T(0.5) / x;
+    // x = num / den, so tau = 1 / (2 x) = den / (2 num): one division.
+    const T num = B > T(0) ? T(2) * C : disc - B;
+    const T den = B > T(0) ? B + disc : T(2) * A;
+    return half_q <= s.P * ms ? infinite_tau<T>() : T(0.5) * den / num;
   }
   /// The strain rate from the previous tau, then tau from the viscosity.
   template <class T>
   LBM_INLINE T tau_lagged(const CellStress<T>& s, T tau_prev) const {
     const T ms = T(mu_s), mm = T(mu_m), i0 = T(I0);
-    const T sqrt_p = std::sqrt(s.P / T(rho_p));
+    const T sqrt_p = std::sqrt(s.P * T(1.0 / rho_p));
     const T gd = shear_rate_from_stress(s.Q, s.rho, tau_prev);
-    const T I = T(d) * gd / sqrt_p;
-    const T mu = ms + (mm - ms) / (T(1) + i0 / I);
+    // mu(I) = mu_s + (mu_m - mu_s) I / (I + I0) with I = d gd / sqrt_p: one division.
+    const T dgd = T(d) * gd;
+    const T mu = ms + (mm - ms) * dgd / (dgd + i0 * sqrt_p);
     return gd > T(0) ? T(0.5) + T(3) * mu * s.P / (s.rho * gd) : infinite_tau<T>();
   }
 };
