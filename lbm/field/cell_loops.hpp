@@ -4,6 +4,9 @@
 /// does not depend on the number of threads.
 #pragma once
 
+#include <cstddef>
+#include <vector>
+
 #include "lbm/field/active_rows.hpp"
 #include "lbm/field/grid.hpp"
 #include "lbm/lattice/d3q19.hpp"
@@ -27,6 +30,14 @@ void for_each_cell(const Grid& g, const ActiveRows& rows, Fn&& fn) {
     const int y = r % g.ny, z = r / g.ny;
     for (int x = rows.lo(r); x <= rows.hi(r); ++x) fn(g.index(x, y, z), x, y, z);
   }
+}
+
+/// fn(n) for every cell of `list`, in parallel (each call writes only its own cell).
+template <class Fn>
+void for_each_listed(const std::vector<index_t>& list, Fn&& fn) {
+  const auto count = static_cast<std::ptrdiff_t>(list.size());
+#pragma omp parallel for schedule(static) if (count > 2048)
+  for (std::ptrdiff_t k = 0; k < count; ++k) fn(list[std::size_t(k)]);
 }
 
 /// fn(i, neighbour index) for the 18 moving directions of D3Q19. A box one cell thick along an

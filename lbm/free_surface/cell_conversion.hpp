@@ -44,14 +44,6 @@ void select_cells(const std::vector<index_t>& list, std::vector<index_t>& out, K
     if (keep(n)) out.push_back(n);
 }
 
-/// fn(n) for every cell of `list`, in parallel (each call writes only its own cell).
-template <class Fn>
-void for_each_listed(const std::vector<index_t>& list, Fn&& fn) {
-  const auto count = static_cast<std::ptrdiff_t>(list.size());
-#pragma omp parallel for schedule(static) if (count > 2048)
-  for (std::ptrdiff_t k = 0; k < count; ++k) fn(list[std::size_t(k)]);
-}
-
 }  // namespace detail
 
 /// Only interface cells start a conversion, and every later pass reads or writes only the cells
@@ -67,7 +59,6 @@ ConversionCounts convert_cells(PdfField<T>& f, FlagField& flags, FreeSurfaceFiel
   auto& conv = fs.conv;
   auto& after = fs.after;
   auto& touched = fs.touched;
-  const ActiveRows& rows = fs.active;
   const double kappa = params.kappa;
   auto neighbours = [&](index_t n, auto&& fn) {
     const auto [x, y, z] = g.coords(n);
@@ -78,15 +69,11 @@ ConversionCounts convert_cells(PdfField<T>& f, FlagField& flags, FreeSurfaceFiel
     fs.fill[std::size_t(n)] = T(std::clamp(phi, 0.0, 1.0));
   };
 
-  // The interface cells, in row order.
-  auto& surface = fs.interface_cells;
-  surface.clear();
-  rows.for_each_serial([&](index_t n) {
-    if (flags[n] & kInterface) surface.push_back(n);
-  });
+  // The interface cells, in row order (list_interface_cells, made at the start of the step).
+  const auto& surface = fs.interface_cells;
 
   // 1. Mark interface cells.
-  detail::for_each_listed(surface, [&](index_t n) {
+  for_each_listed(surface, [&](index_t n) {
     bool gas = false, liquid = false;
     neighbours(n, [&](int, index_t nb) {
       gas = gas || (flags[nb] & kGas);
@@ -103,7 +90,7 @@ ConversionCounts convert_cells(PdfField<T>& f, FlagField& flags, FreeSurfaceFiel
   detail::select_cells(surface, marked, [&](index_t n) { return conv[std::size_t(n)] != kKeep; });
   ConversionCounts counts;
   if (marked.empty()) {  // the common step: nothing converts, the fills follow the masses
-    detail::for_each_listed(surface, update_fill);
+    for_each_listed(surface, update_fill);
     return counts;
   }
   // The touched cells: the marked cells and their neighbours, each once, in a fixed order.
@@ -120,25 +107,25 @@ ConversionCounts convert_cells(PdfField<T>& f, FlagField& flags, FreeSurfaceFiel
   // 2a. Gas next to a filling cell becomes interface; an emptying cell next to a filling one stays.
   //     Written into the high bits so the pass reads only the marks of pass 1.
   constexpr std::uint8_t kNew = 0x10;
-  detail::for_each_listed(near, [&](index_t n) {
+  for_each_listed(near, [&](index_t n) {
     const std::uint8_t fl = flags[n], c = conv[std::size_t(n)];
     if (!(fl & kGas) && c != kInterfaceToGas) return;
     bool filling = false;
     neighbours(n, [&](int, index_t nb) { filling = filling || (conv[std::size_t(nb)] & 0x0f) == kInterfaceToFluid; });
     if (filling) conv[std::size_t(n)] = std::uint8_t(kNew | ((fl & kGas) ? kGasToInterface : kKeep));
   });
-  detail::for_each_listed(near, [&](index_t n) {
+  for_each_listed(near, [&](index_t n) {
     if (conv[std::size_t(n)] & kNew) conv[std::size_t(n)] &= 0x0f;
   });
   // 2b. Fluid next to an emptying cell becomes interface.
-  detail::for_each_listed(near, [&](index_t n) {
+  for_each_listed(near, [&](index_t n) {
     if (!(flags[n] & kFluid)) return;
     bool emptying = false;
     neighbours(n, [&](int, index_t nb) { emptying = emptying || conv[std::size_t(nb)] == kInterfaceToGas; });
     if (emptying) conv[std::size_t(n)] = kFluidToInterface;
   });
   // 3. Refill: equilibrium of the neighbours' mean rho and u, plus their mean non-equilibrium part.
-  detail::for_each_listed(near, [&](index_t n) {
+  for_each_listed(near, [&](index_t n) {
     if (conv[std::size_t(n)] != kGasToInterface) return;
     double rho_sum = 0, u_sum[3] = {0, 0, 0}, neq[L::Q] = {};
     int count = 0;
@@ -159,12 +146,12 @@ ConversionCounts convert_cells(PdfField<T>& f, FlagField& flags, FreeSurfaceFiel
   // 4. Which cells are liquid after the step; a converting cell with no such neighbour has nowhere
   //    to put its excess and does not convert. Receivers are counted and gathered with this same
   //    predicate, evaluated once before anything changes, so every share lands exactly once.
-  detail::for_each_listed(near, [&](index_t n) {
+  for_each_listed(near, [&](index_t n) {
     const std::uint8_t fl = flags[n], c = conv[std::size_t(n)];
     after[std::size_t(n)] =
         (fl & kFluid) || ((fl & kInterface) && c != kInterfaceToGas) || ((fl & kGas) && c == kGasToInterface);
   });
-  detail::for_each_listed(marked, [&](index_t n) {
+  for_each_listed(marked, [&](index_t n) {
     const std::uint8_t c = conv[std::size_t(n)];
     if (c != kInterfaceToFluid && c != kInterfaceToGas) return;  // undone in 2a
     int receivers = 0;
@@ -206,7 +193,7 @@ ConversionCounts convert_cells(PdfField<T>& f, FlagField& flags, FreeSurfaceFiel
   counts.kept_for_mass = kept;
   counts.isolated = isolated;
   const double pool_share = isolated ? pool / double(interface_after) : 0.0;
-  detail::for_each_listed(near, [&](index_t n) {
+  for_each_listed(near, [&](index_t n) {
     const std::uint8_t fl = flags[n], c = conv[std::size_t(n)];
     if (!(fl & kLiquid)) {
       fs.mass[std::size_t(n)] = 0.0, fs.fill[std::size_t(n)] = T(0);
@@ -224,14 +211,14 @@ ConversionCounts convert_cells(PdfField<T>& f, FlagField& flags, FreeSurfaceFiel
     }
   });
   // The interface cells away from every conversion: their share of the pool, and their fills.
-  detail::for_each_listed(surface, [&](index_t n) {
+  for_each_listed(surface, [&](index_t n) {
     if (touched[std::size_t(n)]) return;
     fs.mass[std::size_t(n)] += pool_share;
     update_fill(n);
   });
   // The marks are cleared, so that every cell outside the touched ones always reads as kept, not
   // receiving and sharing nothing.
-  detail::for_each_listed(near, [&](index_t n) {
+  for_each_listed(near, [&](index_t n) {
     conv[std::size_t(n)] = kKeep, after[std::size_t(n)] = 0, fs.share[std::size_t(n)] = 0.0;
     touched[std::size_t(n)] = 0;
   });

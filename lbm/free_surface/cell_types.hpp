@@ -41,6 +41,19 @@ struct FreeSurfaceFields {
   std::vector<index_t> interface_cells, marked, touched_cells;  ///< the conversions' lists (scratch)
 };
 
+/// The interface cells inside the active ranges, in row order, into fs.interface_cells. Made once
+/// per step, before the mass exchange: the exchange, the gas reconstruction and the conversions'
+/// marking all walk this list (no flag changes between them), instead of each sweeping the active
+/// cells for it.
+template <class T>
+void list_interface_cells(const FlagField& flags, FreeSurfaceFields<T>& fs) {
+  auto& list = fs.interface_cells;
+  list.clear();
+  fs.active.for_each_serial([&](index_t n) {
+    if (flags[n] & kInterface) list.push_back(n);
+  });
+}
+
 struct FreeSurfaceParams {
   double kappa = 1e-3;  ///< conversion hysteresis (Thuerey): fill must pass 1 + kappa or -kappa
 };

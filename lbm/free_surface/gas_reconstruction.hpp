@@ -33,8 +33,8 @@ template <Real T>
 void reconstruct_from_gas(PdfField<T>& f, const FlagField& flags, FreeSurfaceFields<T>& fs, const double accel[3]) {
   using L = D3Q19;
   const Grid& g = f.grid();
-  for_each_cell(g, fs.active, [&](index_t n, int x, int y, int z) {
-    if (!(flags[n] & kInterface)) return;
+  for_each_listed(fs.interface_cells, [&](index_t n) {  // list_interface_cells: this step's
+    const auto [x, y, z] = g.coords(n);
     const Macro m = stored_macro(f, n, double(fs.fill[std::size_t(n)]), accel);
     const T rho = T(m.rho), ux = T(m.ux), uy = T(m.uy), uz = T(m.uz);
     const T usq = ux * ux + uy * uy + uz * uz;

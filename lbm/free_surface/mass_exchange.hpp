@@ -23,11 +23,12 @@ namespace lbm {
 template <Real T>
 void exchange_mass(const PdfField<T>& f, const FlagField& flags, FreeSurfaceFields<T>& fs) {
   using L = D3Q19;
-  for_each_cell(f.grid(), fs.active, [&](index_t n, int x, int y, int z) {
-    if (!(flags[n] & kInterface)) return;
+  const Grid& g = f.grid();
+  for_each_listed(fs.interface_cells, [&](index_t n) {  // list_interface_cells: this step's
+    const auto [x, y, z] = g.coords(n);
     double dm = 0;
     const double phi = fs.fill[std::size_t(n)];
-    for_each_neighbour(f.grid(), x, y, z, [&](int i, index_t nb) {
+    for_each_neighbour(g, x, y, z, [&](int i, index_t nb) {
       const std::uint8_t fl = flags[nb];
       if (!(fl & kLiquid)) return;
       const double flux = double(f(nb, L::opposite(i))) - double(f(n, i));

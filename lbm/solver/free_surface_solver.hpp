@@ -110,6 +110,7 @@ class FreeSurfaceSolver {
     const double* accel = a.data();
     const double wall_mass = apply_walls(links_, a_, wall_speed_, accel, imbalance_, &flags_);
     lap(times_.walls);
+    list_interface_cells(flags_, fields_);
     exchange_mass(a_, flags_, fields_);
     lap(times_.mass_exchange);
     reconstruct_from_gas(a_, flags_, fields_, accel);
