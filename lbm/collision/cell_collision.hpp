@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <type_traits>
 
 #include "lbm/collision/equilibrium.hpp"
 #include "lbm/collision/forcing.hpp"
@@ -111,7 +112,10 @@ LBM_INLINE CellCollision<T> collide_cell(const T (&f)[D3Q19::Q], T (&g)[D3Q19::Q
   // Moving populations in pairs; the rest population then closes the mass balance exactly:
   // in float the rounding of the equilibrium's second-order terms does not cancel and left a
   // systematic mass drift (1e-6 per 2e4 steps in a sloshing tank) before this was done.
-  double moved = 0, mass_in = double(f[0]);
+  // In double the incoming mass summed in the same order is drho itself (bit for bit): not
+  // summed twice.
+  constexpr bool wide = std::is_same_v<T, double>;
+  double moved = 0, mass_in = wide ? 0.0 : double(f[0]);
   // Per pair (i, opposite i = i + 1): the even and odd parts of the equilibrium and of Guo's term
   // (c_i.u and c_i.F are odd in c_i), from their shared parts.
   const T eq_base = drho - T(1.5) * rho * usq;
@@ -129,9 +133,12 @@ LBM_INLINE CellCollision<T> collide_cell(const T (&f)[D3Q19::Q], T (&g)[D3Q19::Q
     g[i] = out_i;
     g[ib] = out_b;
     moved += double(out_i) + double(out_b);
-    mass_in += double(f[i]);
-    mass_in += double(f[ib]);
+    if constexpr (!wide) {
+      mass_in += double(f[i]);
+      mass_in += double(f[ib]);
+    }
   });
+  if constexpr (wide) mass_in = drho;
   g[0] = T(mass_in - moved);  // = f0 - w+ (f0 - f0^eq) + (1 - w+/2) F0^+ up to round-off
   return {tau, Q, rho, P_raw, wp, {dxx, dyy, dzz, pxy, pxz, pyz}, clip};
 }
