@@ -32,11 +32,12 @@ void for_each_cell(const Grid& g, const ActiveRows& rows, Fn&& fn) {
   }
 }
 
-/// fn(n) for every cell of `list`, in parallel (each call writes only its own cell).
+/// fn(n) for every cell of `list`, in parallel when it has more than `serial_below` cells (each
+/// call writes only its own cell; a heavy body pays for the threads' start-up at fewer cells).
 template <class Fn>
-void for_each_listed(const std::vector<index_t>& list, Fn&& fn) {
+void for_each_listed(const std::vector<index_t>& list, Fn&& fn, std::ptrdiff_t serial_below = 2048) {
   const auto count = static_cast<std::ptrdiff_t>(list.size());
-#pragma omp parallel for schedule(static) if (count > 2048)
+#pragma omp parallel for schedule(static) if (count > serial_below)
   for (std::ptrdiff_t k = 0; k < count; ++k) fn(list[std::size_t(k)]);
 }
 

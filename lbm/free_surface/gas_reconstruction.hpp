@@ -33,30 +33,34 @@ template <Real T>
 void reconstruct_from_gas(PdfField<T>& f, const FlagField& flags, FreeSurfaceFields<T>& fs, const double accel[3]) {
   using L = D3Q19;
   const Grid& g = f.grid();
-  for_each_listed(fs.interface_cells, [&](index_t n) {  // list_interface_cells: this step's
-    const auto [x, y, z] = g.coords(n);
-    const Macro m = stored_macro(f, n, double(fs.fill[std::size_t(n)]), accel);
-    const T rho = T(m.rho), ux = T(m.ux), uy = T(m.uy), uz = T(m.uz);
-    const T usq = ux * ux + uy * uy + uz * uz;
-    double grad[3] = {0, 0, 0};
-    for (int i = 1; i < L::Q; ++i) {
-      const index_t nb = g.neighbour(x, y, z, L::c[i][0], L::c[i][1], L::c[i][2]);
-      const double phi = (flags[nb] & kWall) ? double(fs.fill[std::size_t(n)]) : double(fs.fill[std::size_t(nb)]);
-      for (int d = 0; d < 3; ++d) grad[d] += 3.0 * L::w[i] * L::c[i][d] * phi;
-    }
-    const double gn = std::sqrt(grad[0] * grad[0] + grad[1] * grad[1] + grad[2] * grad[2]);
-    // Only where gravity presses the cell onto the liquid below it (a . grad(phi) > 0): an
-    // overhang (a film under a wall, the lip of a cataracting bed) carries no overburden.
-    const double a_n = gn > 0 ? std::max(0.0, accel[0] * grad[0] + accel[1] * grad[1] + accel[2] * grad[2]) / gn : 0.0;
-    fs.overburden[std::size_t(n)] = T(0.5 * double(rho) * a_n * double(fs.fill[std::size_t(n)]));
-    for (int i = 1; i < L::Q; ++i) {
-      const index_t src = g.neighbour(x, y, z, -L::c[i][0], -L::c[i][1], -L::c[i][2]);
-      if (!(flags[src] & kGas)) continue;
-      const int o = L::opposite(i);
-      f(src, i) = equilibrium_shifted<T>(i, T(0), T(1), ux, uy, uz, usq) +
-                  equilibrium_shifted<T>(o, T(0), T(1), ux, uy, uz, usq) - f(n, o);
-    }
-  });
+  for_each_listed(
+      fs.interface_cells,
+      [&](index_t n) {  // list_interface_cells: this step's
+        const auto [x, y, z] = g.coords(n);
+        const Macro m = stored_macro(f, n, double(fs.fill[std::size_t(n)]), accel);
+        const T rho = T(m.rho), ux = T(m.ux), uy = T(m.uy), uz = T(m.uz);
+        const T usq = ux * ux + uy * uy + uz * uz;
+        double grad[3] = {0, 0, 0};
+        for (int i = 1; i < L::Q; ++i) {
+          const index_t nb = g.neighbour(x, y, z, L::c[i][0], L::c[i][1], L::c[i][2]);
+          const double phi = (flags[nb] & kWall) ? double(fs.fill[std::size_t(n)]) : double(fs.fill[std::size_t(nb)]);
+          for (int d = 0; d < 3; ++d) grad[d] += 3.0 * L::w[i] * L::c[i][d] * phi;
+        }
+        const double gn = std::sqrt(grad[0] * grad[0] + grad[1] * grad[1] + grad[2] * grad[2]);
+        // Only where gravity presses the cell onto the liquid below it (a . grad(phi) > 0): an
+        // overhang (a film under a wall, the lip of a cataracting bed) carries no overburden.
+        const double a_n =
+            gn > 0 ? std::max(0.0, accel[0] * grad[0] + accel[1] * grad[1] + accel[2] * grad[2]) / gn : 0.0;
+        fs.overburden[std::size_t(n)] = T(0.5 * double(rho) * a_n * double(fs.fill[std::size_t(n)]));
+        for (int i = 1; i < L::Q; ++i) {
+          const index_t src = g.neighbour(x, y, z, -L::c[i][0], -L::c[i][1], -L::c[i][2]);
+          if (!(flags[src] & kGas)) continue;
+          const int o = L::opposite(i);
+          f(src, i) = equilibrium_shifted<T>(i, T(0), T(1), ux, uy, uz, usq) +
+                      equilibrium_shifted<T>(o, T(0), T(1), ux, uy, uz, usq) - f(n, o);
+        }
+      },
+      128);  // about a thousand cycles per cell: worth two threads from a few hundred cells
 }
 
 }  // namespace lbm

@@ -24,18 +24,21 @@ template <Real T>
 void exchange_mass(const PdfField<T>& f, const FlagField& flags, FreeSurfaceFields<T>& fs) {
   using L = D3Q19;
   const Grid& g = f.grid();
-  for_each_listed(fs.interface_cells, [&](index_t n) {  // list_interface_cells: this step's
-    const auto [x, y, z] = g.coords(n);
-    double dm = 0;
-    const double phi = fs.fill[std::size_t(n)];
-    for_each_neighbour(g, x, y, z, [&](int i, index_t nb) {
-      const std::uint8_t fl = flags[nb];
-      if (!(fl & kLiquid)) return;
-      const double flux = double(f(nb, L::opposite(i))) - double(f(n, i));
-      dm += (fl & kFluid) ? flux : 0.5 * (phi + double(fs.fill[std::size_t(nb)])) * flux;
-    });
-    fs.mass[std::size_t(n)] += dm;
-  });
+  for_each_listed(
+      fs.interface_cells,
+      [&](index_t n) {  // list_interface_cells: this step's
+        const auto [x, y, z] = g.coords(n);
+        double dm = 0;
+        const double phi = fs.fill[std::size_t(n)];
+        for_each_neighbour(g, x, y, z, [&](int i, index_t nb) {
+          const std::uint8_t fl = flags[nb];
+          if (!(fl & kLiquid)) return;
+          const double flux = double(f(nb, L::opposite(i))) - double(f(n, i));
+          dm += (fl & kFluid) ? flux : 0.5 * (phi + double(fs.fill[std::size_t(nb)])) * flux;
+        });
+        fs.mass[std::size_t(n)] += dm;
+      },
+      128);
 }
 
 }  // namespace lbm
