@@ -12,9 +12,11 @@
 /// write-allocate traffic): 2 x 19 x sizeof(T) bytes per cell update. Each row (inside the
 /// caller's ActiveRows, so solid corners and gas far from the liquid cost nothing) is cut into runs
 /// of fluid cells, which go through an `omp simd` loop along x with no branch per cell (the 19
-/// streams are contiguous in x); interface cells (their fill, overburden) and the two end cells of a
-/// row (whose x-neighbours wrap periodically) go through the same code one at a time; walls and gas
-/// are skipped and their slots left as they are. (A byte flag read inside the vector loop made GCC
+/// streams are contiguous in x; a run's rest, under one vector, is a masked vector over a window
+/// inside the row); interface cells (their fill, overburden) and, in the pull and odd AA steps,
+/// the two end cells of a row (whose x-neighbours wrap periodically) are gathered V at a time
+/// into a CellBatch and go through the same vectorised code; walls and gas are skipped and their
+/// slots left as they are. (A byte flag read inside the vector loop made GCC
 /// pick 64 lanes, longer than a row, and the loop ran scalar: docs/performance.md.)
 #pragma once
 
