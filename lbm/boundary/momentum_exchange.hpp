@@ -36,6 +36,7 @@ WallLoad wall_load(const LinkList& list, const Pdf& f, double speed, const doubl
   const Grid& g = f.grid();
   WallLoad load;
   const T a[3] = {T(accel[0]), T(accel[1]), T(accel[2])};
+  const HydrostaticFactors<T> hydro(a);
   for (std::size_t k = 0; k < list.cells.size(); ++k) {
     const index_t x = list.cells[k];
     if (flags && !flags->is_liquid(x)) continue;
@@ -45,7 +46,7 @@ WallLoad wall_load(const LinkList& list, const Pdf& f, double speed, const doubl
       const WallLink& link = list.links[std::size_t(l)];
       if (select && !select(x, link)) continue;
       const int j = link.dir;
-      const double m = double(f(x, j)) + double(returned_population(f, x, link, rho_x, rho_w, a, speed, flags)) +
+      const double m = double(f(x, j)) + double(returned_population(f, x, link, rho_x, rho_w, a, hydro, speed, flags)) +
                        (flags ? 0.0 : 2.0 * L::w[j]);
       const Vec3 dp = m * Vec3(L::c[j][0], L::c[j][1], L::c[j][2]);
       const Vec3 at = Vec3(cx, cy, cz) + link.q * Vec3(L::c[j][0], L::c[j][1], L::c[j][2]) - centre;

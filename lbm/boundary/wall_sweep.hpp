@@ -78,18 +78,14 @@ inline T hydrostatic_density(T rho, int j, const T a[3]) {
   return rho * std::exp(T(-3) * ca);
 }
 
-/// exp(-3 a.c_j) for every direction: the factors of hydrostatic_density, once per sweep (the
+/// hydrostatic_density(1, j, a) = exp(-3 a.c_j) for every direction, once per sweep (the
 /// acceleration is the same for every link; an exponential per link was a few per cent of the drum
-/// step).
+/// step). rho h[j] is hydrostatic_density(rho, j, a) bit for bit.
 template <Real T>
 struct HydrostaticFactors {
   T h[D3Q19::Q];
   explicit HydrostaticFactors(const T a[3]) {
-    using L = D3Q19;
-    for (int j = 0; j < L::Q; ++j) {
-      const T ca = T(L::c[j][0]) * a[0] + T(L::c[j][1]) * a[1] + T(L::c[j][2]) * a[2];
-      h[j] = std::exp(T(-3) * ca);
-    }
+    for (int j = 0; j < D3Q19::Q; ++j) h[j] = hydrostatic_density(T(1), j, a);
   }
 };
 
@@ -107,12 +103,11 @@ struct HydrostaticFactors {
 /// the drum the wall cells' noise fluidised a one-cell layer along the wall (mu(I) saw a large
 /// strain rate), on which the whole bed slid at 0.65 omega (docs/numerics.md section 11). Without
 /// a body force the split changes nothing (the coefficients sum to one).
-/// `flags` (may be null: every cell liquid) says whether the second node is gas at this step;
-/// `hydro` (may be null) holds the sweep's HydrostaticFactors.
+/// `hydro` holds the sweep's HydrostaticFactors of `a`; `flags` (may be null: every cell liquid)
+/// says whether the second node is gas at this step.
 template <class Pdf, Real T = typename Pdf::value_type>
 inline T returned_population(const Pdf& f, index_t x, const WallLink& link, T rho_x, T rho_wall, const T a[3],
-                             double speed, const FlagField* flags = nullptr,
-                             const HydrostaticFactors<T>* hydro = nullptr) {
+                             const HydrostaticFactors<T>& hydro, double speed, const FlagField* flags = nullptr) {
   using L = D3Q19;
   const int j = link.dir, i = L::opposite(j);
   const T q = T(link.q);
@@ -126,8 +121,7 @@ inline T returned_population(const Pdf& f, index_t x, const WallLink& link, T rh
   }
   if (link.second_fluid >= 0 && (!flags || flags->is_liquid(link.second_fluid))) {
     const index_t ff = link.second_fluid;
-    const T rho_ff = hydro ? rho_x * hydro->h[j] : hydrostatic_density(rho_x, j, a);
-    const T dev_ff = f(ff, j) - rest_population<T>(j, rho_ff, a);
+    const T dev_ff = f(ff, j) - rest_population<T>(j, rho_x * hydro.h[j], a);
     const T dev_j = f(x, j) - rest_j;
     return rest_j + T(2) * q * dev_j + (T(1) - T(2) * q) * dev_ff + moving;
   }
@@ -157,7 +151,7 @@ double apply_walls(const LinkList& list, Pdf& f, double speed, const double acce
     double net = 0;
     for (index_t l = list.offsets[std::size_t(k)]; l < list.offsets[std::size_t(k) + 1]; ++l) {
       const WallLink& link = list.links[std::size_t(l)];
-      const T in_i = returned_population(f, x, link, rho_x, rho_w, a, speed, flags, &hydro);
+      const T in_i = returned_population(f, x, link, rho_x, rho_w, a, hydro, speed, flags);
       f(link.wall_cell, L::opposite(link.dir)) = in_i;
       net += double(in_i) - double(f(x, link.dir));
     }
