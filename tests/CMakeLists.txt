@@ -24,6 +24,7 @@ lbm_test(test_case quick unit/case_test.cpp)
 
 lbm_test(test_poiseuille quick verification/poiseuille_test.cpp)
 lbm_test(test_shear_wave quick verification/shear_wave_test.cpp)
+lbm_test(test_sound_wave quick verification/sound_wave_test.cpp)
 lbm_test(test_bingham quick verification/bingham_test.cpp)
 lbm_test(test_mu_i_couette quick verification/mu_i_couette_test.cpp)
 lbm_test(test_two_layer quick verification/two_layer_test.cpp)

@@ -60,6 +60,7 @@ const std::vector<KeySpec>& case_schema() {
       {"numerics.mach_max", K::kReal, 0, 0.4, true, {}, "", "Mach limit"},
       {"numerics.tau_max", K::kRealOrAuto, 0.5, 1e7, true, {}, "", "largest tau"},
       {"numerics.tau_min", K::kReal, 0.5, 2, true, {}, "", "smallest tau"},
+      {"numerics.tau_bulk", K::kReal, 0, 10, false, {}, "", "bulk-mode relaxation time"},
       {"numerics.wall", K::kString, 0, 0, false, {"interpolated", "half_way"}, "", "curved-wall scheme"},
       {"numerics.mass_drift_max", K::kReal, 0, 1, true, {}, "", "mass drift bound"},
       {"run.end_time", K::kReal, 0, 1e9, true, {}, "s", "simulated time"},

@@ -13,6 +13,14 @@
 ///     cells;
 ///  4. TRT: g*_i = f_i - w+ (f_i^+ - g_i^eq+) - w- (f_i^- - g_i^eq-) + (1 - w+/2) F_i^+ + (1 - w-/2) F_i^-
 ///     for the moving pairs; the rest population closes the mass balance exactly (summed in double).
+///     Optionally (KernelParams::tau_bulk > 0) the bulk mode, the trace of Pi*, relaxes with
+///     min(tau+, tau_b) (Dellar, PRE 64 (2001) 031203): bulk viscosity zeta = (2/3) rho c_s^2
+///     (min(tau+, tau_b) - 1/2) instead of (2/3) rho nu. In the quasi-static bed (tau+ ~ 1e3) a
+///     compression then relaxes in about tau_b steps instead of tau+ (docs/stability.md); where
+///     tau+ < tau_b (the flowing layer, a liquid) nothing changes: a larger bulk viscosity there
+///     made a water dam break less stable. The deviatoric stress, hence the shear rate that the
+///     rheology reads, is unchanged. Guo's even source keeps the factor 1 - w+/2 on
+///     the trace too (an O(F.u) error in the bulk mode only).
 /// Everything is inline and branch-free enough for the compiler to vectorise a loop over cells.
 #pragma once
 
@@ -39,6 +47,7 @@ struct CollisionConstants {
   T tau_min_interface;        ///< floor of tau in interface cells
   T even_source;              ///< 1: Guo's second-moment source kept; 0: ForceStress::kFirstMoment
   T stress_correction;        ///< c of the accelerating correction (-1/2) or 0 (first moment)
+  T bulk_on, omega_bulk;      ///< 1 and 1/tau_bulk: the bulk mode relaxes apart; 0: plain TRT
 };
 
 /// What one cell's collision leaves besides its populations.
@@ -121,13 +130,19 @@ LBM_INLINE CellCollision<T> collide_cell(const T (&f)[D3Q19::Q], T (&g)[D3Q19::Q
   const T eq_base = drho - T(1.5) * rho * usq;
   const T guo_base = T(-3) * (ux * fx + uy * fy + uz * fz);
   const T src_p = k.even_source * kp;
+  // The bulk (trace) mode of the non-equilibrium relaxes with max(omega_b, omega+) instead of
+  // omega+ (when on): its Hermite projection is (3/2) w_i tr(Pi*) (|c_i|^2 - 1), tr/24 on the diagonal links,
+  // 0 on the axis links, and the rest population takes the balance through the mass closure.
+  const T bulk = k.bulk_on * std::max(k.omega_bulk - wp, T(0)) * (pxx + pyy + pzz) * T(1.0 / 24.0);
   unroll<1, L::Q, 2>([&](auto ic) LBM_INLINE_LAMBDA {
     constexpr int i = ic, ib = i + 1;
     const T cu = dot_c<i>(ux, uy, uz), cf = dot_c<i>(fx, fy, fz);
     const T fp = T(0.5) * (f[i] + f[ib]), fm = T(0.5) * (f[i] - f[ib]);
     const EvenOdd<T> e = equilibrium_pair<i>(eq_base, rho, cu);
     const GuoTerms<T> F = guo_pair<i>(guo_base, cu, cf);
-    const T dp = -wp * (fp - e.even) + src_p * F.even;
+    constexpr bool diagonal = L::c[i][0] * L::c[i][0] + L::c[i][1] * L::c[i][1] + L::c[i][2] * L::c[i][2] == 2;
+    T dp = -wp * (fp - e.even) + src_p * F.even;
+    if constexpr (diagonal) dp -= bulk;
     const T dm = -wm * (fm - e.odd) + km * F.odd;
     const T out_i = f[i] + dp + dm, out_b = f[ib] + dp - dm;
     g[i] = out_i;
@@ -155,7 +170,9 @@ inline CollisionConstants<T> collision_constants(const Params& p, bool second_mo
           T(p.rest_shift),
           T(p.interface_tau_min),
           second_moment ? T(1) : T(0),
-          second_moment ? T(-0.5) : T(0)};
+          second_moment ? T(-0.5) : T(0),
+          p.tau_bulk > 0 ? T(1) : T(0),
+          p.tau_bulk > 0 ? T(1 / p.tau_bulk) : T(0)};
 }
 
 }  // namespace lbm

@@ -64,6 +64,7 @@ struct KernelParams {
   ForceStress force_stress = ForceStress::kFirstMoment;  ///< kSteady needs a per-cell source memory
   double rest_shift = 0;  ///< taken from every fluid cell's rest population before the collision (mass correction)
   double interface_tau_min = 0;  ///< floor of tau in interface cells (the free surface), if above tau_min
+  double tau_bulk = 0;           ///< relaxation time of the bulk (trace) mode; 0: it relaxes with tau+ (plain TRT)
 };
 
 /// `tau_prev` is read by the lagged solves (may equal outputs.tau: each cell reads its own value

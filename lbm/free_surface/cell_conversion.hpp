@@ -182,8 +182,14 @@ ConversionCounts convert_cells(PdfField<T>& f, FlagField& flags, FreeSurfaceFiel
   // 5. Apply the new states, then gather the shares into the masses (fluid cells: their rest
   //    population) and set the fills.
   std::int64_t kept = 0;
+  const bool track = fs.changed_at.size() > 0;
   for (index_t n : near) {
     const std::uint8_t c = conv[std::size_t(n)];
+    if (track && c != kKeep) {
+      std::int32_t& last = fs.changed_at[std::size_t(n)];
+      counts.flicker += fs.step - last <= kFlickerWindow;
+      last = fs.step;
+    }
     if (c == kInterfaceToFluid) flags[n] = kFluid, ++counts.to_fluid;
     if (c == kInterfaceToGas || c == kIsolatedToGas) flags[n] = kGas, ++counts.to_gas;
     if (c == kGasToInterface) flags[n] = kInterface, fs.mass[std::size_t(n)] = 0.0, ++counts.from_gas;

@@ -38,6 +38,10 @@ struct FreeSurfaceFields {
   AlignedBuffer<T> overburden;          ///< granular pressure floor of interface cells, rho g_n phi / 2
   AlignedBuffer<std::uint8_t> touched;  ///< in this step's touched list (cleared after the step)
   ActiveRows active;                    ///< the cells the sweeps visit (liquid and its gas neighbours)
+  /// Step of each cell's last conversion (diagnostics only: it finds flickering cells, see
+  /// ConversionCounts::flicker); fs.step is the solver's step counter.
+  AlignedBuffer<std::int32_t> changed_at;
+  std::int32_t step = 0;
   std::vector<index_t> interface_cells, marked, touched_cells;  ///< the conversions' lists (scratch)
 };
 
@@ -58,9 +62,20 @@ struct FreeSurfaceParams {
   double kappa = 1e-3;  ///< conversion hysteresis (Thuerey): fill must pass 1 + kappa or -kappa
 };
 
-/// Counts of the last step's conversions (diagnostics).
+/// A cell that converts again within this many steps of its last conversion flickers.
+inline constexpr std::int32_t kFlickerWindow = 10;
+
+/// Counts of the last step's conversions (diagnostics). flicker: conversions of cells that had
+/// converted within the last kFlickerWindow steps (a surface that chatters between states instead
+/// of moving); isolated: one-cell droplets dissolved into the interface (strands).
 struct ConversionCounts {
-  std::int64_t to_fluid = 0, to_gas = 0, from_gas = 0, from_fluid = 0, kept_for_mass = 0, isolated = 0;
+  std::int64_t to_fluid = 0, to_gas = 0, from_gas = 0, from_fluid = 0, kept_for_mass = 0, isolated = 0, flicker = 0;
+  std::int64_t total() const { return to_fluid + to_gas + from_gas + from_fluid; }
+  ConversionCounts& operator+=(const ConversionCounts& o) {
+    to_fluid += o.to_fluid, to_gas += o.to_gas, from_gas += o.from_gas, from_fluid += o.from_fluid;
+    kept_for_mass += o.kept_for_mass, isolated += o.isolated, flicker += o.flicker;
+    return *this;
+  }
 };
 
 }  // namespace lbm

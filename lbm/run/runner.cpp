@@ -73,6 +73,13 @@ class SceneRun {
       fmt::print("case {} | scene {} | material {} | ambient free_surface\n", case_.source(), sc_.kind_name,
                  sc_.mu_i ? "mu_i" : "newtonian");
       fmt::print("{}{}", sc_.description, sc_.disc.table());
+      fmt::print(
+          "stability limits (checked every {} steps): Mach {} (the run stops past {}); density excursion |rho/rho0 - "
+          "1| "
+          "expected below {:.4f} = hydrostatic {:.4f} + Ma^2 {:.4f} (the run stops past {:.2f}); relative mass drift "
+          "{:.3g}. A run past the Mach or density limit is reported as not sound.\n",
+          kCheckEvery, kMachLimit, kMachStop, density_limit(), sc_.disc.hydrostatic_compression,
+          sc_.disc.mach * sc_.disc.mach, density_stop(), sc_.mass_drift_max);
       fmt::print("cells {} x {} x {} = {}, liquid {} ({:.1f} %); {} steps, output every {} steps\n", g.nx, g.ny, g.nz,
                  g.size(), liquid0, 100.0 * liquid0 / g.size(), sc_.steps, sc_.output_every);
       fmt::print("memory: fields {:.1f} MB (populations {:.1f} MB, two sets); resident now {:.1f} MB, peak {:.1f} MB\n",
@@ -91,7 +98,7 @@ class SceneRun {
     const std::string header =
         "step,time_s,mass_kg,mass_drift_rel,kinetic_energy_J,max_speed_m_s,max_mach,fraction_tau_min,fraction_tau_max,"
         "front_m,height_m,surface_velocity_m_s,depth_m,repose_angle_deg,flowing_layer_m,surface_velocity_max_m_s,"
-        "drum_torque_N_m,flux_balance\n";
+        "drum_torque_N_m,flux_balance,density_excursion,interface_cells,conversions,flickers,stranded_cells\n";
     t0_ = Clock::now();
     if (opt_.restart) {
       keep_timeseries_up_to(step_, header);
@@ -101,6 +108,7 @@ class SceneRun {
       ts_.open(opt_.out / "timeseries.csv");
       ts_ << header;
       m0_ = s_.total_mass();
+      if (const int rc = check(0); rc) return rc;
       output(0);
     }
     auto last_progress = Clock::now();
@@ -118,12 +126,14 @@ class SceneRun {
         if (step_ + 1 == next) set_field_outputs(false);
         updated_ += s_.clips().updated;
         ++step_;
+        conversions_ += s_.conversions();
         if (interrupted()) {
           compute_s_ += seconds_since(c0);
           return interrupt();
         }
-        if (step_ % 64 == 0 && seconds_since(last_progress) > progress_every) {
+        if (step_ % kCheckEvery == 0 && step_ < next)
           if (const int rc = check(step_); rc) return rc;
+        if (step_ % 64 == 0 && seconds_since(last_progress) > progress_every) {
           progress(step_);
           last_progress = Clock::now();
         }
@@ -148,6 +158,8 @@ class SceneRun {
     }
     write_checkpoint_file();
     finish("ok", step_, "");
+    if (const std::string u = unsound(); !u.empty())
+      fmt::print(stderr, "lbm_drum: warning: the run was not sound: {}\n", u);
     if (!opt_.quiet) {
       const auto& st = s_.stage_times();
       const double sum =
@@ -169,6 +181,24 @@ class SceneRun {
 
  private:
   static constexpr double kFormatVersion = 1;
+  /// The stability check runs every kCheckEvery steps (and at every output): a run that goes
+  /// unstable is stopped within that many steps of its first non-finite or out-of-bounds value.
+  static constexpr long kCheckEvery = 50;
+  /// A sound run stays below the lattice's Mach limit (the set-up refuses a larger mach_max) and
+  /// below density_limit(); a run that passes either is reported as not sound (summary.json,
+  /// "sound": false, and a warning at the end), not stopped: a spike in one surface cell that the
+  /// flow damps again is a defect of accuracy, not a divergence.
+  static constexpr double kMachLimit = 0.3;
+  /// Past the lattice's sound speed (Mach 1), or a density excursion of 0.9 (near vacuum or
+  /// twice rho0), the model has no meaning left: the run is stopped as unstable (exit 3).
+  static constexpr double kMachStop = 1.0;
+  /// The density excursion a sound run stays below: the hydrostatic compression over the scene's
+  /// height plus Ma^2 (the dynamic pressure, and the centrifugal compression of a ring, rho omega^2
+  /// R h <= rho u^2, are at most c_s^2 Ma^2 rho).
+  double density_limit() const {
+    return sc_.disc.hydrostatic_compression + std::max(sc_.disc.mach * sc_.disc.mach, 1e-4);
+  }
+  static constexpr double density_stop() { return 0.9; }
   /// The solver's fields plus this run's per-cell output buffers.
   std::size_t field_bytes() const { return s_.field_bytes() + (shear_.size() + pressure_.size()) * sizeof(T); }
   /// Largest resident set of the process so far (getrusage), bytes.
@@ -207,6 +237,8 @@ class SceneRun {
                  {"checkpoints", double(checkpoints_)},
                  {"mass0", m0_},
                  {"mach_max", mach_max_},
+                 {"excursion_max", excursion_max_},
+                 {"stranded_max", double(stranded_max_)},
                  {"time_s", step_ * u_.dt}};
     c.strings = {
         {"precision", precision()}, {"lattice", "D3Q19"},
@@ -287,6 +319,8 @@ class SceneRun {
     checkpoints_ = std::lround(c.number("checkpoints"));
     m0_ = c.number("mass0");
     mach_max_ = c.number("mach_max");
+    if (c.numbers.count("excursion_max")) excursion_max_ = c.number("excursion_max");
+    if (c.numbers.count("stranded_max")) stranded_max_ = std::int64_t(c.number("stranded_max"));
     s_.state_loaded(step_);
     std::istringstream names(c.text("series_files"));
     std::string f;
@@ -387,26 +421,49 @@ class SceneRun {
     s_.set_outputs(o);
   }
 
+  /// Why the run so far was not sound (empty if it was): the limits it passed.
+  std::string unsound() const {
+    std::string why;
+    if (mach_max_ > kMachLimit)
+      why += fmt::format("the largest Mach number {:.3f} passed the lattice's limit {}; ", mach_max_, kMachLimit);
+    if (excursion_max_ > density_limit())
+      why += fmt::format("the largest density excursion {:.4f} passed the budget {:.4f} (hydrostatic + Ma^2); ",
+                         excursion_max_, density_limit());
+    if (!why.empty()) why.resize(why.size() - 2);
+    return why;
+  }
+
   /// Stability and mass: returns 3 (after writing the diagnostic snapshot and summary) or 0.
   int check(long step) {
     drift_ = std::abs(s_.total_mass() - m0_) / m0_;
+    const LiquidScan sc = scan_liquid(s_);
+    checked_step_ = step, checked_umax_ = sc.umax, checked_stranded_ = sc.stranded;
+    last_excursion_ = sc.excursion();
+    const double mach = sc.umax * std::sqrt(3.0);
+    if (sc.finite) {
+      mach_max_ = std::max(mach_max_, mach);
+      excursion_max_ = std::max(excursion_max_, sc.excursion());
+      stranded_max_ = std::max(stranded_max_, sc.stranded);
+    }
+    std::string why, cause;
     index_t where = -1;
-    const double umax = max_speed(s_, &where);
-    checked_step_ = step, checked_umax_ = umax;
-    std::string why;
-    if (!s_.all_finite() || !std::isfinite(umax) || !std::isfinite(drift_)) {
-      for (index_t n = 0; n < s_.grid().size() && where < 0; ++n)
-        if (s_.flags().is_liquid(n) && !std::isfinite(s_.macro(n).rho)) where = n;
-      why = "non-finite populations";
-    } else if (umax > 0.4) {
+    if (!sc.finite || !std::isfinite(drift_)) {
+      why = "non-finite values", where = sc.bad;
+    } else if (mach > kMachStop) {
+      why = fmt::format("the speed reached {:.3g} m/s, Mach {:.2f} (the run stops past {}; the lattice holds below {})",
+                        u_.velocity_to_si(sc.umax), mach, kMachStop, kMachLimit);
+      where = sc.u_at;
+    } else if (sc.excursion() > density_stop()) {
+      const index_t n = sc.excursion_at();
       why = fmt::format(
-          "the speed reached {:.3g} m/s (Mach {:.2f} in lattice units; the lattice Boltzmann model "
-          "holds below about 0.3)",
-          u_.velocity_to_si(umax), umax * std::sqrt(3.0));
+          "the density left the weakly compressible range: rho/rho0 = {:.4f} (the run stops past |rho/rho0 - 1| = "
+          "{:.2f}; a sound run stays below {:.4f})",
+          sc.rho_max - 1.0 >= 1.0 - sc.rho_min ? sc.rho_max : sc.rho_min, density_stop(), density_limit());
+      where = n;
     } else if (drift_ > sc_.mass_drift_max) {
       why = fmt::format("the relative mass drift {:.3e} passed numerics.mass_drift_max = {:.3g}", drift_,
                         sc_.mass_drift_max);
-      where = -1;
+      cause = "mass is lost or made at the walls or the interface (a flickering or stranded surface)";
     }
     if (why.empty()) return 0;
     std::string place;
@@ -414,18 +471,34 @@ class SceneRun {
       const auto [x, y, z] = s_.grid().coords(where);
       const Vec3 p = position(x, y, z);
       const std::uint8_t f = s_.flags()[where];
-      place = fmt::format(" in cell ({}, {}, {}) at ({:.4g}, {:.4g}, {:.4g}) m, a {} cell", x, y, z, p.x(), p.y(),
-                          p.z(), (f & kInterface) ? "surface (interface)" : "fluid");
+      const Macro m = s_.macro(where);
+      place = fmt::format(
+          " in cell ({}, {}, {}) at ({:.4g}, {:.4g}, {:.4g}) m, a {} cell with rho/rho0 {:.5g}, u ({:.4g}, "
+          "{:.4g}, {:.4g}) m/s, fill {:.3g}",
+          x, y, z, p.x(), p.y(), p.z(), (f & kInterface) ? "surface (interface)" : "fluid", m.rho,
+          u_.velocity_to_si(m.ux), u_.velocity_to_si(m.uy), u_.velocity_to_si(m.uz),
+          double(s_.surface().fill[std::size_t(where)]));
       const T* tau = s_.tau_field();
-      if (tau) place += fmt::format(" with tau {:.4g}", double(tau[where]));
+      if (tau) {
+        const double t = double(tau[where]);
+        place += fmt::format(", tau {:.5g}", t);
+        if (cause.empty() && t < sc_.disc.tau_min + 0.01)
+          cause = "tau near 1/2 in a fast flow (the cell Reynolds number u dx / nu is too high for the surface layer)";
+        else if (cause.empty() && t > 0.5 * sc_.disc.tau_max)
+          cause = "the rigid bed at tau_max (its Maxwell lag lets elastic waves grow)";
+      }
     }
+    if (cause.empty())
+      cause = mach > kMachLimit ? "a speed past the lattice's Mach limit"
+                                : "a pressure wave larger than the compressibility budget (an impact or landing)";
     const std::string fix =
         sc_.mu_i ? "lower numerics.compressibility or numerics.mach_max (a smaller dt), raise numerics.tau_min, "
                    "refine numerics.cells_across, or lower numerics.tau_max"
                  : "raise material.nu (tau closer to 1/2 is less stable), lower numerics.mach_max or "
                    "numerics.compressibility (a smaller dt), or refine numerics.cells_across";
-    const std::string msg = fmt::format("numerical instability at step {} (t = {:.5g} s): {}{}. Fix: {}", step,
-                                        step * u_.dt, why, place, fix);
+    const std::string msg = fmt::format(
+        "numerical instability at step {} (t = {:.5g} s, checked every {} steps): {}{}. Likely cause: {}. Fix: {}",
+        step, step * u_.dt, kCheckEvery, why, place, cause, fix);
     fmt::print(stderr, "lbm_drum: {}\n", msg);
     try {
       write_snapshot(step, "unstable.vti", false);
@@ -523,9 +596,9 @@ class SceneRun {
   void output(long step) {
     const double mass = s_.total_mass();
     drift_ = std::abs(mass - m0_) / m0_;
-    // The largest speed: from the stability check of this step when it ran (it scans the box).
-    const double umax = checked_step_ == step ? checked_umax_ : max_speed(s_);
-    mach_max_ = std::max(mach_max_, umax * std::sqrt(3.0));
+    // The largest speed, density excursion and strands: from the stability check, which runs
+    // before every output.
+    const double umax = checked_umax_;
     const double ke = kinetic_energy(s_) * sc_.disc.units.rho0 * std::pow(u_.dx, 3) * std::pow(u_.dx / u_.dt, 2);
     figures_ = measure();
     const Figures& f = figures_;
@@ -536,11 +609,15 @@ class SceneRun {
     if (sc_.kind == SceneKind::kDrum)  // on the drum's walls about its axis, by the grains (N m)
       torque = s_.wall_load(sc_.centre).torque.z() * sc_.disc.units.rho0 * std::pow(u_.dx, 5) / (u_.dt * u_.dt);
     figures_.torque = torque;
-    ts_ << fmt::format("{},{:.6e},{:.12e},{:.3e},{:.6e},{:.6e},{:.5f},{:.5f},{:.5f},{},{},{},{},{},{},{},{},{}\n", step,
-                       step * u_.dt, mass * sc_.disc.units.rho0 * std::pow(u_.dx, 3), drift_, ke,
-                       u_.velocity_to_si(umax), umax * std::sqrt(3.0), cl.fraction_min(), cl.fraction_max(),
-                       col(f.front), col(f.height), col(f.surface_velocity), col(f.depth), col(f.angle), col(f.layer),
-                       col(f.surface_speed_max), col(torque), col(f.flux_balance));
+    const ConversionCounts& cv = conversions_;
+    ts_ << fmt::format(
+        "{},{:.6e},{:.12e},{:.3e},{:.6e},{:.6e},{:.5f},{:.5f},{:.5f},{},{},{},{},{},{},{},{},{},{:.4e},{},{},{},{}\n",
+        step, step * u_.dt, mass * sc_.disc.units.rho0 * std::pow(u_.dx, 3), drift_, ke, u_.velocity_to_si(umax),
+        umax * std::sqrt(3.0), cl.fraction_min(), cl.fraction_max(), col(f.front), col(f.height),
+        col(f.surface_velocity), col(f.depth), col(f.angle), col(f.layer), col(f.surface_speed_max), col(torque),
+        col(f.flux_balance), last_excursion_, s_.surface().interface_cells.size(),
+        cv.total() - conversions_out_.total(), cv.flicker - conversions_out_.flicker, checked_stranded_);
+    conversions_out_ = conversions_;
     ts_.flush();
     if (!ts_) throw Error("cannot write " + (opt_.out / "timeseries.csv").string() + " (disk full?)");
     if (case_.flag("output.vtk"))
@@ -619,6 +696,20 @@ class SceneRun {
         "\"conversions\": {}, \"active_rows\": {}}},\n",
         jnum(st.walls), jnum(st.mass_exchange), jnum(st.gas_reconstruction), jnum(st.stream_collide),
         jnum(st.conversions), jnum(st.active_rows));
+    const ConversionCounts& cv = conversions_;
+    json += fmt::format(
+        "  \"stability\": {{\"sound\": {}, \"unsound_because\": \"{}\", \"checked_every_steps\": {}, \"mach_limit\": "
+        "{}, \"mach_stop\": {}, "
+        "\"density_excursion_max\": {}, \"density_excursion_limit\": {}, \"density_excursion_stop\": {}, "
+        "\"mass_drift_limit\": {}}},\n",
+        unsound().empty() ? "true" : "false", unsound(), kCheckEvery, jnum(kMachLimit), jnum(kMachStop),
+        jnum(excursion_max_), jnum(density_limit()), jnum(density_stop()), jnum(sc_.mass_drift_max));
+    json += fmt::format(
+        "  \"interface\": {{\"conversions\": {}, \"flickers\": {}, \"flicker_fraction\": {}, \"isolated_dissolved\": "
+        "{}, "
+        "\"stranded_max\": {}}},\n",
+        cv.total(), cv.flicker, jnum(cv.total() > 0 ? double(cv.flicker) / double(cv.total()) : 0.0), cv.isolated,
+        stranded_max_);
     json += fmt::format(
         "  \"lattice\": {{\"dx_m\": {}, \"dt_s\": {}, \"tau_min\": {}, \"tau_max\": {}, \"mach_max\": {}}}\n}}\n",
         jnum(u_.dx), jnum(u_.dt), jnum(d.tau_min), jnum(d.tau_max), jnum(mach_max_));
@@ -654,7 +745,9 @@ class SceneRun {
   long step_ = 0, outputs_ = 0, checkpoints_ = 0;
   std::optional<double> steady_time_;
   long checked_step_ = -1;
-  double checked_umax_ = 0;
+  double checked_umax_ = 0, excursion_max_ = 0, last_excursion_ = 0;
+  std::int64_t checked_stranded_ = 0, stranded_max_ = 0;
+  ConversionCounts conversions_{}, conversions_out_{};
 };
 
 template <Real T>

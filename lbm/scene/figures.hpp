@@ -8,11 +8,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <optional>
 #include <vector>
 
 #include "lbm/collision/moments.hpp"
+#include "lbm/field/cell_loops.hpp"
 #include "lbm/field/grid.hpp"
 
 namespace lbm {
@@ -60,6 +62,52 @@ double max_speed(const Solver& s, index_t* where = nullptr) {
     }
   }
   return best;
+}
+
+/// What the stability check reads from the liquid (lattice units): the largest speed, the density
+/// range and the interface cells that have lost touch with the fluid, with the cells where each
+/// extreme sits, or the first cell holding a non-finite value.
+struct LiquidScan {
+  bool finite = true;
+  index_t bad = -1;  ///< first cell with a non-finite density, velocity or mass
+  double umax = 0, rho_min = 1, rho_max = 1;
+  index_t u_at = -1, rho_min_at = -1, rho_max_at = -1;
+  /// Interface cells with no fluid neighbour and a fill below 0.05 (strands of the surface), and
+  /// their mass.
+  std::int64_t stranded = 0;
+  double stranded_mass = 0;
+  /// Largest |rho - 1| (the density excursion from the reference density).
+  double excursion() const { return std::max(rho_max - 1.0, 1.0 - rho_min); }
+  index_t excursion_at() const { return rho_max - 1.0 >= 1.0 - rho_min ? rho_max_at : rho_min_at; }
+};
+
+/// One serial pass over the active cells (liquid and the gas next to it), in index order: the
+/// figures do not depend on the thread count. It stops at the first non-finite value.
+template <class Solver>
+LiquidScan scan_liquid(const Solver& s) {
+  LiquidScan r;
+  const Grid& g = s.grid();
+  const auto& flags = s.flags();
+  s.surface().active.for_each_serial([&](index_t n) {
+    if (!r.finite || !flags.is_liquid(n)) return;
+    const Macro m = s.macro(n);
+    const double v2 = m.ux * m.ux + m.uy * m.uy + m.uz * m.uz;
+    if (!std::isfinite(m.rho) || !std::isfinite(v2) || !std::isfinite(s.mass(n))) {
+      r.finite = false, r.bad = n;
+      return;
+    }
+    const double v = std::sqrt(v2);
+    if (v > r.umax) r.umax = v, r.u_at = n;
+    if (m.rho < r.rho_min) r.rho_min = m.rho, r.rho_min_at = n;
+    if (m.rho > r.rho_max) r.rho_max = m.rho, r.rho_max_at = n;
+    if (flags.is_interface(n) && double(s.surface().fill[std::size_t(n)]) < 0.05) {
+      const auto [x, y, z] = g.coords(n);
+      bool fluid = false;
+      for_each_neighbour(g, x, y, z, [&](int, index_t nb) { fluid = fluid || flags.is_fluid(nb); });
+      if (!fluid) ++r.stranded, r.stranded_mass += s.mass(n);
+    }
+  });
+  return r;
 }
 
 /// Kinetic energy sum (1/2) m |u|^2 over the liquid (lattice units).

@@ -123,6 +123,13 @@ Scene build_scene(const Case& c) {
     }
   }
 
+  if (c.real("numerics.mach_max") > 0.3)
+    c.refuse("numerics.mach_max",
+             fmt::format("Mach {} is past the lattice's limit 0.3: the error of the weakly compressible model grows as "
+                         "Ma^2 (9 % at 0.3) and the equilibrium loses positivity, so the run would go unstable or "
+                         "wrong",
+                         c.real("numerics.mach_max")),
+             "a number in (0, 0.3]: a faster drum needs no larger Mach, dt shrinks instead (0.1 is usual)");
   DiscretisationRequest req;
   req.length = L_ref, req.cells = N, req.height = H, req.gravity = g, req.u_max = u_max, req.rho0 = rho0;
   req.compressibility = c.real("numerics.compressibility"), req.mach_max = c.real("numerics.mach_max");
@@ -186,6 +193,12 @@ Scene build_scene(const Case& c) {
   st.kernel.bounds = {d.tau_min, d.tau_max, 1e-6 * d.g_lat * std::max(1.0, u.length_to_lattice(H))};
   st.wall_scheme = c.text("numerics.wall") == "half_way" ? WallScheme::kHalfWay : WallScheme::kBouzidi;
   st.store_tau = true;
+  const double tau_bulk = c.real("numerics.tau_bulk");
+  if (tau_bulk != 0 && tau_bulk <= 0.5)
+    c.refuse("numerics.tau_bulk", "a relaxation time at or below 1/2 is unstable (a negative bulk viscosity)",
+             "0 (the bulk mode relaxes with tau+) or a number in (0.5, 10]; 1 is usual");
+  st.kernel.tau_bulk = tau_bulk;
+
   s.ref_length = N;
   s.height = u.length_to_lattice(H);
   const double gl = d.g_lat;

@@ -59,6 +59,7 @@ class FreeSurfaceSolver {
     fields_.after = AlignedBuffer<std::uint8_t>(n, 0);
     fields_.touched = AlignedBuffer<std::uint8_t>(n, 0);
     fields_.overburden = AlignedBuffer<T>(n, T(0));
+    fields_.changed_at = AlignedBuffer<std::int32_t>(n, -(1 << 30));
     if (setup.store_tau) tau_ = AlignedBuffer<T>(n, T(1));
     if (setup.kernel.force_stress == ForceStress::kSteady) source_memory_ = AlignedBuffer<T>(n, T(0));
   }
@@ -130,6 +131,7 @@ class FreeSurfaceSolver {
                                                      tau, memory, out, fields_.fill.data(), fields_.overburden.data());
     a_.swap(b_);
     lap(times_.stream_collide);
+    fields_.step = std::int32_t(steps_);
     conversions_ = convert_cells(a_, flags_, fields_, fs_params_, accel);
     lap(times_.conversions);
     fields_.active.update(flags_);
@@ -167,7 +169,7 @@ class FreeSurfaceSolver {
                               links_.rho_ref.size() * sizeof(double);
     return a_.bytes() + b_.bytes() + flags_.bytes() + fields_.mass.bytes() + fields_.fill.bytes() +
            fields_.conv.bytes() + fields_.share.bytes() + fields_.after.bytes() + fields_.touched.bytes() +
-           fields_.overburden.bytes() + tau_.bytes() + source_memory_.bytes() + links +
+           fields_.overburden.bytes() + fields_.changed_at.bytes() + tau_.bytes() + source_memory_.bytes() + links +
            imbalance_.capacity() * sizeof(double);
   }
 
