@@ -1,7 +1,8 @@
 # lbm_drum: two set-up commands on a fresh Debian 12 machine.
 #   make run   installs what is missing (as root, with apt-get), builds Release into build/, runs the default case
 #   make test  the same set-up, then the whole CTest suite
-# Other targets: build, deps, quick (ctest -L quick), sanitize (ASan+UBSan build running the quick tests),
+# Other targets: build, deps, quick (ctest -L quick), stability (ctest -L stability, then the table of
+# docs/stability.md into build/stability/table.md), sanitize (ASan+UBSan build running the quick tests),
 # format (clang-format in place), format-check, clean.
 
 BUILD    ?= build
@@ -13,7 +14,7 @@ DEB_PACKAGES := build-essential cmake git pkg-config libeigen3-dev libhdf5-dev l
   libtomlplusplus-dev libcli11-dev libfmt-dev libgtest-dev clang-format \
   python3-numpy python3-matplotlib python3-vtk9 python3-h5py openfoam
 
-.PHONY: all deps build run test quick sanitize format format-check clean
+.PHONY: all deps build run test quick stability sanitize format format-check clean
 
 all: build
 
@@ -44,6 +45,11 @@ test: build
 
 quick: build
 	cd $(BUILD) && ctest --output-on-failure -j $(CTEST_JOBS) -L quick
+
+stability: build
+	cd $(BUILD) && ctest --output-on-failure -j $(CTEST_JOBS) -L stability
+	/usr/bin/python3 tests/stability/stability_suite.py table --work $(BUILD)/stability > $(BUILD)/stability/table.md
+	@echo "wrote $(BUILD)/stability/table.md"
 
 sanitize: deps
 	cmake -S . -B $(SAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLBM_SANITIZE=ON

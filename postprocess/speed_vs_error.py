@@ -51,7 +51,7 @@ from drumpost import case as drum_case  # noqa: E402
 
 ROOT = os.path.normpath(os.path.join(HERE, ".."))
 EXE = os.environ.get("LBM_DRUM", os.path.join(ROOT, "build", "apps", "lbm_drum"))
-FLOAT_DRIFT_MAX = 1e-6  # numerics.mass_drift_max of the float runs (the default, 1e-8, is a double bound)
+FLOAT_DRIFT_MAX = 1e-6  # numerics.mass_drift_max of the float runs (the "auto" default's float bound)
 ERRORS = (("angle", "angle error (deg)"), ("layer", "layer thickness error (relative)"),
           ("profile", "velocity profile error (RMS / u_surface)"))
 

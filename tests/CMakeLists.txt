@@ -60,3 +60,31 @@ if(NOT LBM_SANITIZE)
       ENVIRONMENT "LBM_DRUM=$<TARGET_FILE:lbm_drum>;LBM_BENCH=$<TARGET_FILE:lbm_bench>;OMP_NUM_THREADS=1;WM_PROJECT_DIR=/usr/share/openfoam;PYTHONDONTWRITEBYTECODE=1")
   endforeach()
 endif()
+
+# The stability suite (tests/stability, docs/stability.md): every case of cases/stability in double
+# and float, each run and checked against cases/stability/expectations.toml. `ctest -L stability`
+# runs it alone; `make stability` also writes the table of docs/stability.md.
+if(NOT LBM_SANITIZE)
+  execute_process(COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/stability/stability_suite.py list
+                  OUTPUT_VARIABLE LBM_STABILITY_CASES OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "tests/stability/stability_suite.py list failed (needs /usr/bin/python3 >= 3.11)")
+  endif()
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cases/stability/expectations.toml)
+  string(REPLACE "\n" ";" LBM_STABILITY_CASES "${LBM_STABILITY_CASES}")
+  foreach(case ${LBM_STABILITY_CASES})
+    foreach(precision double float)
+      add_test(NAME Stability.${case}.${precision}
+               COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/stability/stability_suite.py run ${case} ${precision}
+                       --work ${CMAKE_BINARY_DIR}/stability)
+      # The long run first (COST), so that -j2 does not leave it alone at the end.
+      if(case STREQUAL "long_run")
+        set(cost 100)
+      else()
+        set(cost 1)
+      endif()
+      set_tests_properties(Stability.${case}.${precision} PROPERTIES LABELS "stability" TIMEOUT 600 COST ${cost}
+        ENVIRONMENT "LBM_DRUM=$<TARGET_FILE:lbm_drum>;OMP_NUM_THREADS=1;PYTHONDONTWRITEBYTECODE=1")
+    endforeach()
+  endforeach()
+endif()

@@ -62,7 +62,7 @@ const std::vector<KeySpec>& case_schema() {
       {"numerics.tau_min", K::kReal, 0.5, 2, true, {}, "", "smallest tau"},
       {"numerics.tau_bulk", K::kReal, 0, 10, false, {}, "", "bulk-mode relaxation time"},
       {"numerics.wall", K::kString, 0, 0, false, {"interpolated", "half_way"}, "", "curved-wall scheme"},
-      {"numerics.mass_drift_max", K::kReal, 0, 1, true, {}, "", "mass drift bound"},
+      {"numerics.mass_drift_max", K::kRealOrAuto, 0, 1, true, {}, "", "mass drift bound"},
       {"run.end_time", K::kReal, 0, 1e9, true, {}, "s", "simulated time"},
       {"run.output_interval", K::kReal, 0, 1e9, true, {}, "s", "output interval"},
       {"run.progress_interval", K::kReal, 0, 1e9, true, {}, "s", "progress interval (wall)"},

@@ -239,6 +239,8 @@ class SceneRun {
                  {"mach_max", mach_max_},
                  {"excursion_max", excursion_max_},
                  {"stranded_max", double(stranded_max_)},
+                 {"bulk_mach_max", bulk_mach_max_},
+                 {"bulk_excursion_max", bulk_excursion_max_},
                  {"time_s", step_ * u_.dt}};
     c.strings = {
         {"precision", precision()}, {"lattice", "D3Q19"},
@@ -321,6 +323,8 @@ class SceneRun {
     mach_max_ = c.number("mach_max");
     if (c.numbers.count("excursion_max")) excursion_max_ = c.number("excursion_max");
     if (c.numbers.count("stranded_max")) stranded_max_ = std::int64_t(c.number("stranded_max"));
+    if (c.numbers.count("bulk_mach_max")) bulk_mach_max_ = c.number("bulk_mach_max");
+    if (c.numbers.count("bulk_excursion_max")) bulk_excursion_max_ = c.number("bulk_excursion_max");
     s_.state_loaded(step_);
     std::istringstream names(c.text("series_files"));
     std::string f;
@@ -444,6 +448,8 @@ class SceneRun {
       mach_max_ = std::max(mach_max_, mach);
       excursion_max_ = std::max(excursion_max_, sc.excursion());
       stranded_max_ = std::max(stranded_max_, sc.stranded);
+      bulk_mach_max_ = std::max(bulk_mach_max_, sc.bulk_umax * std::sqrt(3.0));
+      bulk_excursion_max_ = std::max(bulk_excursion_max_, sc.bulk_excursion());
     }
     std::string why, cause;
     index_t where = -1;
@@ -701,9 +707,10 @@ class SceneRun {
         "  \"stability\": {{\"sound\": {}, \"unsound_because\": \"{}\", \"checked_every_steps\": {}, \"mach_limit\": "
         "{}, \"mach_stop\": {}, "
         "\"density_excursion_max\": {}, \"density_excursion_limit\": {}, \"density_excursion_stop\": {}, "
-        "\"mass_drift_limit\": {}}},\n",
+        "\"mass_drift_limit\": {}, \"bulk_mach_max\": {}, \"bulk_density_excursion_max\": {}}},\n",
         unsound().empty() ? "true" : "false", unsound(), kCheckEvery, jnum(kMachLimit), jnum(kMachStop),
-        jnum(excursion_max_), jnum(density_limit()), jnum(density_stop()), jnum(sc_.mass_drift_max));
+        jnum(excursion_max_), jnum(density_limit()), jnum(density_stop()), jnum(sc_.mass_drift_max),
+        jnum(bulk_mach_max_), jnum(bulk_excursion_max_));
     json += fmt::format(
         "  \"interface\": {{\"conversions\": {}, \"flickers\": {}, \"flicker_fraction\": {}, \"isolated_dissolved\": "
         "{}, "
@@ -745,7 +752,7 @@ class SceneRun {
   long step_ = 0, outputs_ = 0, checkpoints_ = 0;
   std::optional<double> steady_time_;
   long checked_step_ = -1;
-  double checked_umax_ = 0, excursion_max_ = 0, last_excursion_ = 0;
+  double checked_umax_ = 0, excursion_max_ = 0, last_excursion_ = 0, bulk_mach_max_ = 0, bulk_excursion_max_ = 0;
   std::int64_t checked_stranded_ = 0, stranded_max_ = 0;
   ConversionCounts conversions_{}, conversions_out_{};
 };

@@ -72,6 +72,8 @@ struct LiquidScan {
   index_t bad = -1;  ///< first cell with a non-finite density, velocity or mass
   double umax = 0, rho_min = 1, rho_max = 1;
   index_t u_at = -1, rho_min_at = -1, rho_max_at = -1;
+  /// The same for the bulk: fluid cells none of whose neighbours is a wall or an interface cell.
+  double bulk_umax = 0, bulk_rho_min = 1, bulk_rho_max = 1;
   /// Interface cells with no fluid neighbour and a fill below 0.05 (strands of the surface), and
   /// their mass.
   std::int64_t stranded = 0;
@@ -79,6 +81,7 @@ struct LiquidScan {
   /// Largest |rho - 1| (the density excursion from the reference density).
   double excursion() const { return std::max(rho_max - 1.0, 1.0 - rho_min); }
   index_t excursion_at() const { return rho_max - 1.0 >= 1.0 - rho_min ? rho_max_at : rho_min_at; }
+  double bulk_excursion() const { return std::max(bulk_rho_max - 1.0, 1.0 - bulk_rho_min); }
 };
 
 /// One serial pass over the active cells (liquid and the gas next to it), in index order: the
@@ -100,7 +103,15 @@ LiquidScan scan_liquid(const Solver& s) {
     if (v > r.umax) r.umax = v, r.u_at = n;
     if (m.rho < r.rho_min) r.rho_min = m.rho, r.rho_min_at = n;
     if (m.rho > r.rho_max) r.rho_max = m.rho, r.rho_max_at = n;
-    if (flags.is_interface(n) && double(s.surface().fill[std::size_t(n)]) < 0.05) {
+    if (flags.is_fluid(n)) {
+      const auto [x, y, z] = g.coords(n);
+      bool edge = false;
+      for_each_neighbour(g, x, y, z, [&](int, index_t nb) { edge = edge || (flags[nb] & (kWall | kInterface)); });
+      if (!edge) {
+        r.bulk_umax = std::max(r.bulk_umax, v);
+        r.bulk_rho_min = std::min(r.bulk_rho_min, m.rho), r.bulk_rho_max = std::max(r.bulk_rho_max, m.rho);
+      }
+    } else if (double(s.surface().fill[std::size_t(n)]) < 0.05) {
       const auto [x, y, z] = g.coords(n);
       bool fluid = false;
       for_each_neighbour(g, x, y, z, [&](int, index_t nb) { fluid = fluid || flags.is_fluid(nb); });

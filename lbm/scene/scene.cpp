@@ -296,7 +296,9 @@ Scene build_scene(const Case& c) {
   s.steps = std::max(1L, std::lround(u.time_to_lattice(end)));
   s.output_every = std::clamp(std::lround(u.time_to_lattice(every)), 1L, s.steps);
   s.output_steps = std::max(1.0, u.time_to_lattice(every));
-  s.mass_drift_max = c.real("numerics.mass_drift_max");
+  // Mass is conserved to round-off: double keeps it to ~1e-14 per 1e6 steps, float to ~1e-7
+  // (docs/stability.md); "auto" stops a run at 1e4 times what round-off gives.
+  s.mass_drift_max = c.real_or_auto("numerics.mass_drift_max").value_or(s.single_precision ? 1e-6 : 1e-10);
   if (c.flag("run.until_steady") && (s.kind != SceneKind::kDrum || c.real("drum.omega") == 0))
     c.refuse("run.until_steady", "a steady state is detected from the drum's angle of repose only",
              "false, or scene.kind = \"drum\" with omega != 0");

@@ -26,7 +26,9 @@ struct SoundWave {
   LatticeSolver<T, TRT, Newtonian> solver;
 
   SoundWave(int length, double tau, double tau_bulk)
-      : L(length), k(2 * std::numbers::pi / length), solver(setup(length, tau_bulk), TRT{}, Newtonian{(tau - 0.5) / 3}) {
+      : L(length),
+        k(2 * std::numbers::pi / length),
+        solver(setup(length, tau_bulk), TRT{}, Newtonian{(tau - 0.5) / 3}) {
     solver.initialise([&](int x, int, int) { return Macro{1.0 + kA * std::cos(k * x), 0.0, 0.0, 0.0}; });
   }
   static SolverSetup setup(int length, double tau_bulk) {
@@ -61,8 +63,8 @@ void decay(double tau, double tau_bulk, double tol) {
   const double rel = std::abs(rate / gamma - 1);
   std::printf("%s tau = %-5g tau_bulk = %-4g decay rate %.6e, theory %.6e, relative difference %.2e\n",
               precision_name<T>(), tau, tau_bulk, rate, gamma, rel);
-  EXPECT_LT(rel, tol) << "sound wave at tau = " << tau << ", tau_bulk = " << tau_bulk << ": rate " << rate
-                      << " vs " << gamma;
+  EXPECT_LT(rel, tol) << "sound wave at tau = " << tau << ", tau_bulk = " << tau_bulk << ": rate " << rate << " vs "
+                      << gamma;
 }
 
 TEST(SoundWave, PlainTrtDecaysAtNuKSquared) {
@@ -84,7 +86,8 @@ TEST(SoundWave, BulkTimeEqualToTauIsPlainTrt) {
   SoundWave<double> a(64, 0.8, 0), b(64, 0.8, 0.8);
   a.solver.run(500), b.solver.run(500);
   double diff = 0;
-  for (int x = 0; x < 64; ++x) diff = std::max(diff, std::abs(a.solver.macro(x, 0, 0).rho - b.solver.macro(x, 0, 0).rho));
+  for (int x = 0; x < 64; ++x)
+    diff = std::max(diff, std::abs(a.solver.macro(x, 0, 0).rho - b.solver.macro(x, 0, 0).rho));
   EXPECT_LT(diff, 1e-15);
 }
 
