@@ -139,6 +139,7 @@ def table(work):
             if r["regime"]:
                 out = (out + ", " if out else "") + r["regime"]
             if r["state"] in ("unstable", "refused"):
+                r["message"] = r["message"].replace(str(ROOT) + "/", "")
                 out = r["message"][:160].replace("|", "/") + ("..." if len(r["message"]) > 160 else "")
             lines.append(
                 f"| `{r['file']}` | {prec} | {tau} | {fmt(r['froude'], '.3g')} | {r['state']} | "
