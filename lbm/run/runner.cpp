@@ -74,10 +74,9 @@ class SceneRun {
                  sc_.mu_i ? "mu_i" : "newtonian");
       fmt::print("{}{}", sc_.description, sc_.disc.table());
       fmt::print(
-          "stability limits (checked every {} steps): Mach {} (the run stops past {}); density excursion |rho/rho0 - "
-          "1| "
-          "expected below {:.4f} = hydrostatic {:.4f} + Ma^2 {:.4f} (the run stops past {:.2f}); relative mass drift "
-          "{:.3g}. A run past the Mach or density limit is reported as not sound.\n",
+          "stability limits (checked every {} steps): Mach {} (the run stops past {}); density excursion "
+          "|rho/rho0 - 1| expected below {:.4f} = hydrostatic {:.4f} + Ma^2 {:.4f} (the run stops past {:.2f}); "
+          "relative mass drift {:.3g}. A run past the Mach or density limit is reported as not sound.\n",
           kCheckEvery, kMachLimit, kMachStop, density_limit(), sc_.disc.hydrostatic_compression,
           sc_.disc.mach * sc_.disc.mach, density_stop(), sc_.mass_drift_max);
       fmt::print("cells {} x {} x {} = {}, liquid {} ({:.1f} %); {} steps, output every {} steps\n", g.nx, g.ny, g.nz,
@@ -441,7 +440,7 @@ class SceneRun {
   int check(long step) {
     drift_ = std::abs(s_.total_mass() - m0_) / m0_;
     const LiquidScan sc = scan_liquid(s_);
-    checked_step_ = step, checked_umax_ = sc.umax, checked_stranded_ = sc.stranded;
+    checked_umax_ = sc.umax, checked_stranded_ = sc.stranded;
     last_excursion_ = sc.excursion();
     const double mach = sc.umax * std::sqrt(3.0);
     if (sc.finite) {
@@ -751,7 +750,6 @@ class SceneRun {
   std::int64_t updated_ = 0;
   long step_ = 0, outputs_ = 0, checkpoints_ = 0;
   std::optional<double> steady_time_;
-  long checked_step_ = -1;
   double checked_umax_ = 0, excursion_max_ = 0, last_excursion_ = 0, bulk_mach_max_ = 0, bulk_excursion_max_ = 0;
   std::int64_t checked_stranded_ = 0, stranded_max_ = 0;
   ConversionCounts conversions_{}, conversions_out_{};

@@ -46,24 +46,6 @@ double front_extent(const Solver& s) {
   return best;
 }
 
-/// Largest liquid speed (lattice) and its cell.
-template <class Solver>
-double max_speed(const Solver& s, index_t* where = nullptr) {
-  const Grid& g = s.grid();
-  double best = 0;
-  for (index_t n = 0; n < g.size(); ++n) {
-    if (!s.flags().is_liquid(n)) continue;
-    const Macro m = s.macro(n);
-    const double v = std::sqrt(m.ux * m.ux + m.uy * m.uy + m.uz * m.uz);
-    if (!(v <= best)) {
-      best = v;
-      if (where) *where = n;
-      if (!std::isfinite(v)) return v;
-    }
-  }
-  return best;
-}
-
 /// What the stability check reads from the liquid (lattice units): the largest speed, the density
 /// range and the interface cells that have lost touch with the fluid, with the cells where each
 /// extreme sits, or the first cell holding a non-finite value.
