@@ -78,7 +78,7 @@ class SceneRun {
           "|rho/rho0 - 1| expected below {:.4f} = hydrostatic {:.4f} + Ma^2 {:.4f} (the run stops past {:.2f}); "
           "relative mass drift {:.3g}. A run past the Mach or density limit is reported as not sound.\n",
           kCheckEvery, kMachLimit, kMachStop, density_limit(), sc_.disc.hydrostatic_compression,
-          sc_.disc.mach * sc_.disc.mach, density_stop(), sc_.mass_drift_max);
+          density_limit() - sc_.disc.hydrostatic_compression, density_stop(), sc_.mass_drift_max);
       fmt::print("cells {} x {} x {} = {}, liquid {} ({:.1f} %); {} steps, output every {} steps\n", g.nx, g.ny, g.nz,
                  g.size(), liquid0, 100.0 * liquid0 / g.size(), sc_.steps, sc_.output_every);
       fmt::print("memory: fields {:.1f} MB (populations {:.1f} MB, two sets); resident now {:.1f} MB, peak {:.1f} MB\n",
@@ -194,6 +194,7 @@ class SceneRun {
   /// The density excursion a sound run stays below: the hydrostatic compression over the scene's
   /// height plus Ma^2 (the dynamic pressure, and the centrifugal compression of a ring, rho omega^2
   /// R h <= rho u^2, are at most c_s^2 Ma^2 rho).
+  /// (Ma^2 at least 1e-4: a slow drum's surface flow outruns its wall.)
   double density_limit() const {
     return sc_.disc.hydrostatic_compression + std::max(sc_.disc.mach * sc_.disc.mach, 1e-4);
   }
