@@ -183,11 +183,10 @@ class SceneRun {
   /// The stability check runs every kCheckEvery steps (and at every output): a run that goes
   /// unstable is stopped within that many steps of its first non-finite or out-of-bounds value.
   static constexpr long kCheckEvery = 50;
-  /// A sound run stays below the lattice's Mach limit (the set-up refuses a larger mach_max) and
-  /// below density_limit(); a run that passes either is reported as not sound (summary.json,
-  /// "sound": false, and a warning at the end), not stopped: a spike in one surface cell that the
-  /// flow damps again is a defect of accuracy, not a divergence.
-  static constexpr double kMachLimit = 0.3;
+  // A sound run stays below the lattice's Mach limit (kMachLimit, units/unit_converter.hpp) and
+  // below density_limit(); a run that passes either is reported as not sound (summary.json,
+  // "sound": false, and a warning at the end), not stopped: a spike in one surface cell that the
+  // flow damps again is a defect of accuracy, not a divergence.
   /// Past the lattice's sound speed (Mach 1), or a density excursion of 0.9 (near vacuum or
   /// twice rho0), the model has no meaning left: the run is stopped as unstable (exit 3).
   static constexpr double kMachStop = 1.0;
@@ -439,7 +438,8 @@ class SceneRun {
 
   /// Stability and mass: returns 3 (after writing the diagnostic snapshot and summary) or 0.
   int check(long step) {
-    drift_ = std::abs(s_.total_mass() - m0_) / m0_;
+    checked_mass_ = s_.total_mass();
+    drift_ = std::abs(checked_mass_ - m0_) / m0_;
     const LiquidScan sc = scan_liquid(s_);
     checked_umax_ = sc.umax, checked_stranded_ = sc.stranded;
     last_excursion_ = sc.excursion();
@@ -600,11 +600,9 @@ class SceneRun {
   }
 
   void output(long step) {
-    const double mass = s_.total_mass();
-    drift_ = std::abs(mass - m0_) / m0_;
-    // The largest speed, density excursion and strands: from the stability check, which runs
-    // before every output.
-    const double umax = checked_umax_;
+    // The mass, its drift, the largest speed, density excursion and strands: from the stability
+    // check, which runs before every output.
+    const double mass = checked_mass_, umax = checked_umax_;
     const double ke = kinetic_energy(s_) * sc_.disc.units.rho0 * std::pow(u_.dx, 3) * std::pow(u_.dx / u_.dt, 2);
     figures_ = measure();
     const Figures& f = figures_;
@@ -703,12 +701,13 @@ class SceneRun {
         jnum(st.walls), jnum(st.mass_exchange), jnum(st.gas_reconstruction), jnum(st.stream_collide),
         jnum(st.conversions), jnum(st.active_rows));
     const ConversionCounts& cv = conversions_;
+    const std::string unsound_because = unsound();
     json += fmt::format(
         "  \"stability\": {{\"sound\": {}, \"unsound_because\": \"{}\", \"checked_every_steps\": {}, \"mach_limit\": "
         "{}, \"mach_stop\": {}, "
         "\"density_excursion_max\": {}, \"density_excursion_limit\": {}, \"density_excursion_stop\": {}, "
         "\"mass_drift_limit\": {}, \"bulk_mach_max\": {}, \"bulk_density_excursion_max\": {}}},\n",
-        unsound().empty() ? "true" : "false", unsound(), kCheckEvery, jnum(kMachLimit), jnum(kMachStop),
+        unsound_because.empty() ? "true" : "false", unsound_because, kCheckEvery, jnum(kMachLimit), jnum(kMachStop),
         jnum(excursion_max_), jnum(density_limit()), jnum(density_stop()), jnum(sc_.mass_drift_max),
         jnum(bulk_mach_max_), jnum(bulk_excursion_max_));
     json += fmt::format(
@@ -751,7 +750,8 @@ class SceneRun {
   std::int64_t updated_ = 0;
   long step_ = 0, outputs_ = 0, checkpoints_ = 0;
   std::optional<double> steady_time_;
-  double checked_umax_ = 0, excursion_max_ = 0, last_excursion_ = 0, bulk_mach_max_ = 0, bulk_excursion_max_ = 0;
+  double checked_mass_ = 0, checked_umax_ = 0, excursion_max_ = 0, last_excursion_ = 0, bulk_mach_max_ = 0,
+         bulk_excursion_max_ = 0;
   std::int64_t checked_stranded_ = 0, stranded_max_ = 0;
   ConversionCounts conversions_{}, conversions_out_{};
 };

@@ -56,10 +56,8 @@ struct LiquidScan {
   index_t u_at = -1, rho_min_at = -1, rho_max_at = -1;
   /// The same for the bulk: fluid cells none of whose neighbours is a wall or an interface cell.
   double bulk_umax = 0, bulk_rho_min = 1, bulk_rho_max = 1;
-  /// Interface cells with no fluid neighbour and a fill below 0.05 (strands of the surface), and
-  /// their mass.
+  /// Interface cells with no fluid neighbour and a fill below 0.05 (strands of the surface).
   std::int64_t stranded = 0;
-  double stranded_mass = 0;
   /// Largest |rho - 1| (the density excursion from the reference density).
   double excursion() const { return std::max(rho_max - 1.0, 1.0 - rho_min); }
   index_t excursion_at() const { return rho_max - 1.0 >= 1.0 - rho_min ? rho_max_at : rho_min_at; }
@@ -97,7 +95,7 @@ LiquidScan scan_liquid(const Solver& s) {
       const auto [x, y, z] = g.coords(n);
       bool fluid = false;
       for_each_neighbour(g, x, y, z, [&](int, index_t nb) { fluid = fluid || flags.is_fluid(nb); });
-      if (!fluid) ++r.stranded, r.stranded_mass += s.mass(n);
+      r.stranded += !fluid;
     }
   });
   return r;

@@ -123,13 +123,14 @@ Scene build_scene(const Case& c) {
     }
   }
 
-  if (c.real("numerics.mach_max") > 0.3)
+  if (c.real("numerics.mach_max") > kMachLimit)
     c.refuse("numerics.mach_max",
-             fmt::format("Mach {} is past the lattice's limit 0.3: the error of the weakly compressible model grows as "
-                         "Ma^2 (9 % at 0.3) and the equilibrium loses positivity, so the run would go unstable or "
-                         "wrong",
-                         c.real("numerics.mach_max")),
-             "a number in (0, 0.3]: a faster drum needs no larger Mach, dt shrinks instead (0.1 is usual)");
+             fmt::format("Mach {} is past the lattice's limit {}: the error of the weakly compressible model grows "
+                         "as Ma^2 ({:.0f} % at {}) and the equilibrium loses positivity, so the run would go unstable "
+                         "or wrong",
+                         c.real("numerics.mach_max"), kMachLimit, 100 * kMachLimit * kMachLimit, kMachLimit),
+             fmt::format("a number in (0, {}]: a faster drum needs no larger Mach, dt shrinks instead (0.1 is usual)",
+                         kMachLimit));
   DiscretisationRequest req;
   req.length = L_ref, req.cells = N, req.height = H, req.gravity = g, req.u_max = u_max, req.rho0 = rho0;
   req.compressibility = c.real("numerics.compressibility"), req.mach_max = c.real("numerics.mach_max");

@@ -12,7 +12,6 @@ namespace lbm {
 namespace {
 constexpr double kCs = 0.57735026918962576;  // 1/sqrt(3)
 constexpr double kTauFloor = 0.5 + 1e-4;     // below this TRT is no longer stable in practice
-constexpr double kMachRefuse = 0.3;
 }  // namespace
 
 Discretisation derive_discretisation(const DiscretisationRequest& r) {
@@ -21,8 +20,8 @@ Discretisation derive_discretisation(const DiscretisationRequest& r) {
   if (!(r.compressibility > 0 && r.compressibility <= 0.2))
     throw Error(fmt::format("discretisation: compressibility budget = {} must lie in (0, 0.2]; 0.02-0.05 is usual",
                             r.compressibility));
-  if (!(r.mach_max > 0 && r.mach_max <= kMachRefuse))
-    throw Error(fmt::format("discretisation: mach_max = {} must lie in (0, {}]", r.mach_max, kMachRefuse));
+  if (!(r.mach_max > 0 && r.mach_max <= kMachLimit))
+    throw Error(fmt::format("discretisation: mach_max = {} must lie in (0, {}]", r.mach_max, kMachLimit));
 
   Discretisation d;
   d.froude = r.froude;
@@ -46,9 +45,9 @@ Discretisation derive_discretisation(const DiscretisationRequest& r) {
   d.tau_min = 0.5 + 3.0 * d.nu_min_lat;
   d.tau_max = 0.5 + 3.0 * d.nu_max_lat;
 
-  if (d.mach > kMachRefuse + 1e-12)
+  if (d.mach > kMachLimit + 1e-12)
     throw Error(
-        fmt::format("discretisation: Mach number {:.3f} exceeds {}; lower mach_max or u_max", d.mach, kMachRefuse));
+        fmt::format("discretisation: Mach number {:.3f} exceeds {}; lower mach_max or u_max", d.mach, kMachLimit));
   if (r.nu_min > 0 && d.tau_min < kTauFloor) {
     const double nu_needed = (kTauFloor - 0.5) / 3.0 * dx * dx / dt;
     throw Error(fmt::format(

@@ -17,6 +17,11 @@
 
 namespace lbm {
 
+/// The lattice's Mach limit: the error of the weakly compressible model grows as Ma^2 (9 % here)
+/// and the equilibrium nears losing positivity. The set-up refuses a larger numerics.mach_max; a run
+/// whose speed passes it is reported as not sound (run/runner.cpp).
+inline constexpr double kMachLimit = 0.3;
+
 struct UnitConverter {
   double dx = 1, dt = 1, rho0 = 1;  ///< m, s, kg/m^3
 
