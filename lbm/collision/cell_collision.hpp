@@ -47,7 +47,7 @@ struct CollisionConstants {
   T tau_min_interface;        ///< floor of tau in interface cells
   T even_source;              ///< 1: Guo's second-moment source kept; 0: ForceStress::kFirstMoment
   T stress_correction;        ///< c of the accelerating correction (-1/2) or 0 (first moment)
-  T bulk_on, omega_bulk;      ///< 1 and 1/tau_bulk: the bulk mode relaxes apart; 0: plain TRT
+  T omega_bulk;               ///< 1/tau_bulk: the bulk mode relaxes apart; 0: plain TRT
 };
 
 /// What one cell's collision leaves besides its populations.
@@ -133,7 +133,8 @@ LBM_INLINE CellCollision<T> collide_cell(const T (&f)[D3Q19::Q], T (&g)[D3Q19::Q
   // The bulk (trace) mode of the non-equilibrium relaxes with max(omega_b, omega+) instead of
   // omega+ (when on): its Hermite projection is (3/2) w_i tr(Pi*) (|c_i|^2 - 1), tr/24 on the diagonal links,
   // 0 on the axis links, and the rest population takes the balance through the mass closure.
-  const T bulk = k.bulk_on * std::max(k.omega_bulk - wp, T(0)) * (pxx + pyy + pzz) * T(1.0 / 24.0);
+  // (Off, omega_b = 0, the factor max(-omega+, 0) is 0: plain TRT bit for bit.)
+  const T bulk = std::max(k.omega_bulk - wp, T(0)) * (pxx + pyy + pzz) * T(1.0 / 24.0);
   unroll<1, L::Q, 2>([&](auto ic) LBM_INLINE_LAMBDA {
     constexpr int i = ic, ib = i + 1;
     const T cu = dot_c<i>(ux, uy, uz), cf = dot_c<i>(fx, fy, fz);
@@ -171,7 +172,6 @@ inline CollisionConstants<T> collision_constants(const Params& p, bool second_mo
           T(p.interface_tau_min),
           second_moment ? T(1) : T(0),
           second_moment ? T(-0.5) : T(0),
-          p.tau_bulk > 0 ? T(1) : T(0),
           p.tau_bulk > 0 ? T(1 / p.tau_bulk) : T(0)};
 }
 
