@@ -87,4 +87,12 @@ if(NOT LBM_SANITIZE)
         ENVIRONMENT "LBM_DRUM=$<TARGET_FILE:lbm_drum>;OMP_NUM_THREADS=1;PYTHONDONTWRITEBYTECODE=1")
     endforeach()
   endforeach()
+  # The ensemble tool (tests/stability/ensemble.py, docs/stability.md finding 8) on one robust case:
+  # its six perturbed runs must all end, in the cascading regime.
+  add_test(NAME Stability.ensemble_tool
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/stability/ensemble.py tool_check --cases tau_min_0.501
+                   --jobs 1 --work ${CMAKE_BINARY_DIR}/stability/ensemble)
+  set_tests_properties(Stability.ensemble_tool PROPERTIES LABELS "stability" TIMEOUT 600
+    PASS_REGULAR_EXPRESSION "in all: 6 runs, 0 blew up \\(caught\\), 6 ended in the expected regime"
+    ENVIRONMENT "LBM_DRUM=$<TARGET_FILE:lbm_drum>;OMP_NUM_THREADS=1;PYTHONDONTWRITEBYTECODE=1")
 endif()

@@ -1,0 +1,128 @@
+#!/usr/bin/python3
+"""Judges a numerical change on the stability suite's cases by an ensemble, not by single runs.
+
+The largest density excursion of a free-surface drum is the extreme of rare, brief surface spikes:
+a change of rounding alone (a different but equivalent order of operations) moved it from 0.16 to
+0.05 in one rolling drum, and a 2 % change of dt moves a fast drum between blowing up and running
+to its end (docs/stability.md). So each case is run at three time steps (numerics.mach_max times
+0.97, 1 and 1.03) and two resolutions (numerics.cells_across + 0 and + 2), six runs per case, and
+the table gives, per case, how many blew up, how many ended in the expected regime, and the median
+and largest excursion over the bulk and over all liquid cells, as multiples of the printed budget.
+
+    ensemble.py TAG [--set key=value ...] [--cases a,b,...] [--work DIR] [--jobs N]
+
+Every case that runs, except long_run unless --cases names it: 96 runs, about 95 s on 2 cores.
+The --set options are passed to every run (e.g. --set numerics.tau_bulk=1); TAG names the variant
+in the output. Prints a Markdown table and writes it, with every run's figures, to
+DIR/TAG.md and DIR/TAG.json (DIR: build/stability/ensemble). Runs on /usr/bin/python3.
+"""
+import argparse
+import concurrent.futures
+import json
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+CASES = ROOT / "cases" / "stability"
+SCALES = (0.97, 1.0, 1.03)  # of numerics.mach_max: dt scales with it
+REFINES = (0, 2)  # added to numerics.cells_across
+DEFAULT_MACH = 0.1  # cases/default.toml numerics.mach_max
+LONG = {"long_run"}  # 20 revolutions of the rolling quick case: only when named in --cases
+
+
+def case_files():
+    """The suite's cases that run (a refused case has no ensemble), in expectations.toml order."""
+    exp = tomllib.loads((CASES / "expectations.toml").read_text())
+    out = {}
+    for name, e in exp.items():
+        if "refused" in e["status"].values():
+            continue
+        out[e.get("file", name)] = e
+    return out
+
+
+def run_one(case, scale, refine, sets, work, binary):
+    cfg = tomllib.loads((CASES / f"{case}.toml").read_text()).get("numerics", {})
+    out = Path(work) / f"{case}.m{scale}.n{refine}"
+    if out.exists():
+        shutil.rmtree(out)
+    cmd = [binary, str(CASES / f"{case}.toml"), "--quiet", "--threads", "1", "--out", str(out),
+           "--set", f"numerics.mach_max={cfg.get('mach_max', DEFAULT_MACH) * scale:.6g}"]
+    if refine:
+        cmd += ["--set", f"numerics.cells_across={cfg.get('cells_across', 32) + refine}"]
+    for s in sets:
+        cmd += ["--set", s]
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    summary = None
+    if (out / "summary.json").exists():
+        summary = json.loads((out / "summary.json").read_text())
+    if p.returncode not in (0, 3):
+        sys.exit(f"ensemble: {' '.join(cmd)} exited {p.returncode}:\n{p.stderr[-2000:]}")
+    st = (summary or {}).get("stability", {})
+    shutil.rmtree(out, ignore_errors=True)  # the figures are kept below; the fields are not needed
+    return {"case": case, "mach_scale": scale, "refine": refine, "exit": p.returncode,
+            "regime": (summary or {}).get("regime"), "budget": st.get("density_excursion_limit"),
+            "excursion": st.get("density_excursion_max"), "bulk_excursion": st.get("bulk_density_excursion_max"),
+            "mach": st.get("mach_max"), "bulk_mach": st.get("bulk_mach_max"), "sound": st.get("sound")}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("tag")
+    ap.add_argument("--set", action="append", default=[], dest="sets", metavar="key=value")
+    ap.add_argument("--cases", default="")
+    ap.add_argument("--work", default=str(ROOT / "build" / "stability" / "ensemble"))
+    ap.add_argument("--jobs", type=int, default=2)
+    a = ap.parse_args()
+    files = case_files()
+    chosen = [c for c in a.cases.split(",") if c] or [c for c in files if c not in LONG]
+    for c in chosen:
+        if c not in files:
+            sys.exit(f"ensemble: unknown case '{c}'; accepted: {', '.join(files)}")
+    work = Path(a.work) / a.tag
+    work.mkdir(parents=True, exist_ok=True)
+    binary = os.environ.get("LBM_DRUM", str(ROOT / "build" / "apps" / "lbm_drum"))
+    jobs = [(c, s, r) for c in chosen for s in SCALES for r in REFINES]
+    with concurrent.futures.ThreadPoolExecutor(a.jobs) as ex:
+        runs = list(ex.map(lambda j: run_one(*j, a.sets, work, binary), jobs))
+
+    def fmt(v):
+        return f"{v:.2f}" if v is not None else "-"
+
+    lines = [f"ensemble `{a.tag}`" + (f" ({', '.join(a.sets)})" if a.sets else " (the defaults)") +
+             f": {len(SCALES) * len(REFINES)} runs per case (mach_max x {SCALES}, cells_across + {REFINES})", "",
+             "| case | blew up | expected regime | bulk excursion / budget, median (max) | "
+             "all cells / budget, median (max) | bulk inside the budget |",
+             "| --- | --- | --- | --- | --- | --- |"]
+    totals = {"runs": 0, "blew_up": 0, "regime": 0, "bulk_sound": 0, "sound": 0}
+    for c in chosen:
+        rs = [r for r in runs if r["case"] == c]
+        ended = [r for r in rs if r["exit"] == 0]
+        want = files[c].get("regime")
+        regime = sum(1 for r in ended if want is None or r["regime"] == want)
+        bulk = [r["bulk_excursion"] / r["budget"] for r in ended]
+        allc = [r["excursion"] / r["budget"] for r in ended]
+        bulk_sound = sum(1 for r in ended if r["bulk_excursion"] <= r["budget"] and r["bulk_mach"] < 0.3)
+        totals["runs"] += len(rs)
+        totals["blew_up"] += len(rs) - len(ended)
+        totals["regime"] += regime
+        totals["bulk_sound"] += bulk_sound
+        totals["sound"] += sum(1 for r in ended if r["sound"])
+        med = lambda v: f"{fmt(statistics.median(v))} ({fmt(max(v))})" if v else "-"
+        lines.append(f"| `{c}` | {len(rs) - len(ended)} | {regime} | {med(bulk)} | {med(allc)} | {bulk_sound} |")
+    lines += ["", f"in all: {totals['runs']} runs, {totals['blew_up']} blew up (caught), {totals['regime']} ended in "
+              f"the expected regime, {totals['bulk_sound']} kept the bulk inside the budget, {totals['sound']} sound"]
+    text = "\n".join(lines) + "\n"
+    print(text)
+    (Path(a.work) / f"{a.tag}.md").write_text(text)
+    (Path(a.work) / f"{a.tag}.json").write_text(json.dumps({"sets": a.sets, "totals": totals, "runs": runs}, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
