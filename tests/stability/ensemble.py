@@ -9,7 +9,7 @@ to its end (docs/stability.md). So each case is run at three time steps (numeric
 the table gives, per case, how many blew up, how many ended in the expected regime, and the median
 and largest excursion over the bulk and over all liquid cells, as multiples of the printed budget.
 
-    ensemble.py TAG [--set key=value ...] [--cases a,b,...] [--work DIR] [--jobs N]
+    ensemble.py TAG [--set key=value ...] [--mach M] [--cases a,b,...] [--work DIR] [--jobs N]
 
 Every case that runs, except long_run unless --cases names it: 96 runs, about 95 s on 2 cores.
 The --set options are passed to every run (e.g. --set numerics.tau_bulk=1); TAG names the variant
@@ -46,8 +46,10 @@ def case_files():
     return out
 
 
-def run_one(case, scale, refine, sets, work, binary):
+def run_one(case, scale, refine, sets, work, binary, mach=None):
     cfg = tomllib.loads((CASES / f"{case}.toml").read_text()).get("numerics", {})
+    if mach:
+        cfg["mach_max"] = mach
     out = Path(work) / f"{case}.m{scale}.n{refine}"
     if out.exists():
         shutil.rmtree(out)
@@ -78,6 +80,8 @@ def main():
     ap.add_argument("--cases", default="")
     ap.add_argument("--work", default=str(ROOT / "build" / "stability" / "ensemble"))
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--mach", type=float, default=None,
+                    help="numerics.mach_max to perturb instead of the case's (a smaller dt for every case)")
     a = ap.parse_args()
     files = case_files()
     chosen = [c for c in a.cases.split(",") if c] or [c for c in files if c not in LONG]
@@ -89,12 +93,13 @@ def main():
     binary = os.environ.get("LBM_DRUM", str(ROOT / "build" / "apps" / "lbm_drum"))
     jobs = [(c, s, r) for c in chosen for s in SCALES for r in REFINES]
     with concurrent.futures.ThreadPoolExecutor(a.jobs) as ex:
-        runs = list(ex.map(lambda j: run_one(*j, a.sets, work, binary), jobs))
+        runs = list(ex.map(lambda j: run_one(*j, a.sets, work, binary, a.mach), jobs))
 
     def fmt(v):
         return f"{v:.2f}" if v is not None else "-"
 
     lines = [f"ensemble `{a.tag}`" + (f" ({', '.join(a.sets)})" if a.sets else " (the defaults)") +
+             (f", mach_max {a.mach}" if a.mach else "") +
              f": {len(SCALES) * len(REFINES)} runs per case (mach_max x {SCALES}, cells_across + {REFINES})", "",
              "| case | blew up | expected regime | bulk excursion / budget, median (max) | "
              "all cells / budget, median (max) | bulk inside the budget |",
