@@ -76,6 +76,11 @@ std::string Discretisation::table() const {
                    hydrostatic_compression);
   s += fmt::format("largest speed u_lat = {:.4e}        Mach = {:.4f}\n", u_max_lat, mach);
   s += fmt::format("tau range [{:.6f}, {:.6g}]  (nu_lat {:.4e} .. {:.4e})\n", tau_min, tau_max, nu_min_lat, nu_max_lat);
+  // The surface layer's cell Reynolds number: in the fast free-surface drums of the stability
+  // ensemble, runs at 8.7 and more blew up in 14 of 42, at 4.3 and less in 1 of 96
+  // (docs/stability.md, finding 9).
+  if (nu_min_lat > 0)
+    s += fmt::format("cell Reynolds number at tau_min u_lat / nu_lat = {:.3g}\n", u_max_lat / nu_min_lat);
   if (tau_max > 0.5)
     s += fmt::format("Maxwell relaxation time of the bed (tau_max - 1/2) dt = {:.4e} s\n", (tau_max - 0.5) * u.dt);
   if (froude >= 0) s += fmt::format("Froude number Fr = omega^2 R / g = {:.4e}\n", froude);
