@@ -27,8 +27,7 @@ import sys
 import tomllib
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
-CASES = ROOT / "cases" / "stability"
+from stability_suite import CASES, ROOT, expectations
 SCALES = (0.97, 1.0, 1.03)  # of numerics.mach_max: dt scales with it
 REFINES = (0, 2)  # added to numerics.cells_across
 DEFAULT_MACH = 0.1  # cases/default.toml numerics.mach_max
@@ -37,9 +36,8 @@ LONG = {"long_run"}  # 20 revolutions of the rolling quick case: only when named
 
 def case_files():
     """The suite's cases that run (a refused case has no ensemble), in expectations.toml order."""
-    exp = tomllib.loads((CASES / "expectations.toml").read_text())
     out = {}
-    for name, e in exp.items():
+    for name, e in expectations().items():
         if "refused" in e["status"].values():
             continue
         out[e.get("file", name)] = e
