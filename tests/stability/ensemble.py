@@ -30,7 +30,8 @@ from pathlib import Path
 from stability_suite import CASES, ROOT, expectations
 SCALES = (0.97, 1.0, 1.03)  # of numerics.mach_max: dt scales with it
 REFINES = (0, 2)  # added to numerics.cells_across
-DEFAULT_MACH = 0.1  # cases/default.toml numerics.mach_max
+# What a case file leaves unset comes from the default case (embedded in lbm_drum).
+DEFAULTS = tomllib.loads((ROOT / "cases" / "default.toml").read_text())["numerics"]
 LONG = {"long_run"}  # 20 revolutions of the rolling quick case: only when named in --cases
 
 
@@ -45,16 +46,16 @@ def case_files():
 
 
 def run_one(case, scale, refine, sets, work, binary, mach=None):
-    cfg = tomllib.loads((CASES / f"{case}.toml").read_text()).get("numerics", {})
+    cfg = DEFAULTS | tomllib.loads((CASES / f"{case}.toml").read_text()).get("numerics", {})
     if mach:
         cfg["mach_max"] = mach
     out = Path(work) / f"{case}.m{scale}.n{refine}"
     if out.exists():
         shutil.rmtree(out)
     cmd = [binary, str(CASES / f"{case}.toml"), "--quiet", "--threads", "1", "--out", str(out),
-           "--set", f"numerics.mach_max={cfg.get('mach_max', DEFAULT_MACH) * scale:.6g}"]
+           "--set", f"numerics.mach_max={cfg['mach_max'] * scale:.6g}"]
     if refine:
-        cmd += ["--set", f"numerics.cells_across={cfg.get('cells_across', 32) + refine}"]
+        cmd += ["--set", f"numerics.cells_across={cfg['cells_across'] + refine}"]
     for s in sets:
         cmd += ["--set", s]
     p = subprocess.run(cmd, capture_output=True, text=True)
@@ -64,11 +65,12 @@ def run_one(case, scale, refine, sets, work, binary, mach=None):
     if p.returncode not in (0, 3):
         sys.exit(f"ensemble: {' '.join(cmd)} exited {p.returncode}:\n{p.stderr[-2000:]}")
     st = (summary or {}).get("stability", {})
+    lattice = (summary or {}).get("lattice", {})
     shutil.rmtree(out, ignore_errors=True)  # the figures are kept below; the fields are not needed
     return {"case": case, "mach_scale": scale, "refine": refine, "exit": p.returncode,
             "regime": (summary or {}).get("regime"), "budget": st.get("density_excursion_limit"),
             "excursion": st.get("density_excursion_max"), "bulk_excursion": st.get("bulk_density_excursion_max"),
-            "mach": st.get("mach_max"), "bulk_mach": st.get("bulk_mach_max"), "sound": st.get("sound")}
+            "mach": lattice.get("mach_max"), "bulk_mach": st.get("bulk_mach_max"), "sound": st.get("sound")}
 
 
 def main():
