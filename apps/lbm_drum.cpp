@@ -28,15 +28,16 @@ int main(int argc, char** argv) {
   app.add_option("--restart", restart,
                  "continue a run from its checkpoint (OUT/checkpoint/step_*.h5), in the same output directory")
       ->check(CLI::ExistingFile);
-  app.add_option("--threads", threads, "OpenMP threads (0: OMP_NUM_THREADS or all cores)")
-      ->check(CLI::NonNegativeNumber);
+  app.add_option("--threads", threads, "OpenMP threads (0: OMP_NUM_THREADS or all cores)")->check(CLI::Range(0, 4096));
   app.add_flag("--quiet", quiet, "no progress output");
   app.add_flag("--overwrite", overwrite, "replace an existing output directory");
   app.add_flag("--print-default-case", print_default, "print the embedded default case and exit");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help
+    fmt::print(stderr, "lbm_drum: {}\nRun lbm_drum --help for the options. Nothing was written.\n", e.what());
+    return 2;
   }
   if (print_default) {
     fmt::print("{}", lbm::default_case_text());

@@ -11,6 +11,7 @@ add_library(lbm STATIC
   verification/exact_solutions.cpp
   io/vti_writer.cpp
   io/checkpoint.cpp
+  io/atomic_file.cpp
 )
 add_library(lbm::lbm ALIAS lbm)
 target_include_directories(lbm PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)

@@ -96,3 +96,29 @@ if(NOT LBM_SANITIZE)
     PASS_REGULAR_EXPRESSION "in all: 6 runs, 0 blew up \\(caught\\), 6 ended in the expected regime"
     ENVIRONMENT "LBM_DRUM=$<TARGET_FILE:lbm_drum>;OMP_NUM_THREADS=1;PYTHONDONTWRITEBYTECODE=1")
 endif()
+
+# The bad-input corpus (tests/bad_cases/, docs/reliability.md): every entry of expected.toml runs
+# lbm_drum and checks the exit status, the message and that nothing was written.
+if(NOT LBM_SANITIZE)
+  execute_process(COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/reliability/bad_cases.py list
+                  OUTPUT_VARIABLE LBM_BAD_CASES OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "tests/reliability/bad_cases.py list failed (needs /usr/bin/python3 >= 3.11)")
+  endif()
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bad_cases/expected.toml)
+  string(REPLACE "\n" ";" LBM_BAD_CASES "${LBM_BAD_CASES}")
+  foreach(name ${LBM_BAD_CASES})
+    add_test(NAME BadCase.${name} COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/reliability/bad_cases.py run ${name})
+    set_tests_properties(BadCase.${name} PROPERTIES LABELS "reliability" TIMEOUT 120
+      ENVIRONMENT "LBM_DRUM=$<TARGET_FILE:lbm_drum>;OMP_NUM_THREADS=1;PYTHONDONTWRITEBYTECODE=1")
+  endforeach()
+endif()
+# A full disk and a read-only output directory (tests/reliability/disk_full.py): a small tmpfs,
+# mounted as root or in a user namespace; skipped (77) where neither is allowed.
+if(NOT LBM_SANITIZE)
+  foreach(what full readonly)
+    add_test(NAME Reliability.disk_${what} COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/reliability/disk_full.py ${what})
+    set_tests_properties(Reliability.disk_${what} PROPERTIES LABELS "reliability" TIMEOUT 300 SKIP_RETURN_CODE 77
+      ENVIRONMENT "LBM_DRUM=$<TARGET_FILE:lbm_drum>;OMP_NUM_THREADS=1;PYTHONDONTWRITEBYTECODE=1")
+  endforeach()
+endif()

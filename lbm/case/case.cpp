@@ -5,6 +5,7 @@
 #include <toml++/toml.h>
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -141,6 +142,8 @@ std::string accepted(const KeySpec& s) {
 
 std::string where(const toml::source_region& r, const std::string& fallback) {
   const std::string path = r.path ? *r.path : fallback;
+  // A --set is one value on the command line: its name says where, a line would not.
+  if (path.rfind("--set ", 0) == 0) return path;
   return fmt::format("{}:{}:{}", path, r.begin.line, r.begin.column);
 }
 
@@ -165,7 +168,29 @@ std::string raw_of(const toml::node& v) {
 
 }  // namespace
 
+namespace {
+
+/// Reads a case file whole; nothing but its bytes (UTF-8 is checked by the TOML parser).
+std::string read_case_file(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream buf;
+  if (in) buf << in.rdbuf();
+  if (!in || std::filesystem::is_directory(file))
+    throw CaseError(fmt::format("{}: cannot read the case file (does it exist, is it a readable file?)", file));
+  return buf.str();
+}
+
+}  // namespace
+
 Case Case::load(const std::optional<std::string>& file, const std::vector<std::string>& sets) {
+  return file ? from_text(read_case_file(*file), *file, sets) : parse_all(nullptr, "", sets);
+}
+
+Case Case::from_text(const std::string& text, const std::string& source, const std::vector<std::string>& sets) {
+  return parse_all(&text, source, sets);
+}
+
+Case Case::parse_all(const std::string* file_text, const std::string& file, const std::vector<std::string>& sets) {
   Case c;
   auto apply = [&c](const toml::table& root, const std::string& src, bool is_default) {
     for (auto&& [section, node] : root) {
@@ -236,26 +261,24 @@ Case Case::load(const std::optional<std::string>& file, const std::vector<std::s
     try {
       return toml::parse(text, src);
     } catch (const toml::parse_error& e) {
-      throw CaseError(fmt::format("{}: {}", where(e.source(), src), e.description()));
+      throw CaseError(
+          fmt::format("{}: {}; accepted: TOML, key = value lines under [section] headers, each key "
+                      "once (as in cases/default.toml)",
+                      where(e.source(), src), e.description()));
     }
   };
   apply(parse(default_case_text(), "(default case)"), "(default case)", true);
   for (const KeySpec& s : case_schema())
     if (!c.values_.count(s.key)) throw Error(fmt::format("internal: the default case lacks {}", s.key));
 
-  if (file) {
-    std::ifstream in(*file, std::ios::binary);
-    if (!in) throw CaseError(fmt::format("{}: cannot read the case file (does it exist, is it readable?)", *file));
-    std::ostringstream buf;
-    buf << in.rdbuf();
-    const std::string text = buf.str();
-    if (text.find_first_not_of(" \t\r\n") == std::string::npos)
+  if (file_text) {
+    if (file_text->find_first_not_of(" \t\r\n") == std::string::npos)
       throw CaseError(
           fmt::format("{}:1:1: the case file is empty; accepted: a TOML case naming the keys that differ "
                       "from the default case (cases/default.toml)",
-                      *file));
-    apply(parse(text, *file), *file, false);
-    c.source_ = *file;
+                      file));
+    apply(parse(*file_text, file), file, false);
+    c.source_ = file;
   }
   for (const std::string& s : sets) {
     const auto eq = s.find('='), dot = s.find('.');

@@ -51,6 +51,9 @@ class Case {
  public:
   /// Loads the default case, then `file` (if any), then each `--set key=value`; validates all.
   static Case load(const std::optional<std::string>& file, const std::vector<std::string>& sets = {});
+  /// The same with the case file's text given: `source` names it in the messages (the case
+  /// parser's fuzz target, tests/fuzz/, feeds it arbitrary bytes).
+  static Case from_text(const std::string& text, const std::string& source, const std::vector<std::string>& sets = {});
 
   double real(const std::string& key) const;
   long integer(const std::string& key) const;
@@ -80,6 +83,8 @@ class Case {
     Origin origin;
   };
   const Value& at(const std::string& key) const;
+  /// The default case, then the file's text (when given; `file` names it), then the --set's.
+  static Case parse_all(const std::string* file_text, const std::string& file, const std::vector<std::string>& sets);
   std::map<std::string, Value> values_;
   std::string source_ = "(default case)";
 };

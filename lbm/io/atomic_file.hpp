@@ -1,27 +1,28 @@
-/// \brief Text files written atomically: to PATH.tmp, then renamed over PATH, so a crash or a full
-/// disk leaves the previous file intact. Throws lbm::Error naming the file.
+/// \brief Every output file is written atomically: its bytes go to PATH.tmp, which is flushed to
+/// the disk (fsync) and then renamed over PATH. A crash, a kill or a full disk leaves the previous
+/// PATH intact and readable; on failure the temporary is removed and lbm::Error names the file and
+/// the system's reason (e.g. "No space left on device").
 #pragma once
 
 #include <filesystem>
-#include <fstream>
 #include <string>
-#include <system_error>
+#include <string_view>
 
 #include "lbm/core/error.hpp"
 
 namespace lbm {
 
+/// An output file that could not be written (a full disk, a directory that is not writable):
+/// the run stops, keeping its last good checkpoint (run/runner.cpp).
+class WriteError : public Error {
+ public:
+  using Error::Error;
+};
+
+void write_file_atomic(const std::filesystem::path& path, std::string_view bytes);
+
 inline void write_text_atomic(const std::filesystem::path& path, const std::string& text) {
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << text;
-    out.flush();
-    if (!out) throw Error("cannot write " + tmp.string() + " (disk full or directory not writable?)");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw Error("cannot rename " + tmp.string() + " to " + path.string() + ": " + ec.message());
+  write_file_atomic(path, text);
 }
 
 }  // namespace lbm

@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "lbm/core/error.hpp"
+#include "lbm/io/atomic_file.hpp"
 
 namespace lbm::io {
 
@@ -62,10 +63,15 @@ double Checkpoint::number(const std::string& n) const { return find(numbers, n, 
 const std::string& Checkpoint::text(const std::string& n) const { return find(strings, n, "value", source); }
 
 void write_checkpoint(const std::string& path, const Checkpoint& c) {
-  const std::string tmp = path + ".tmp";
+  // The file is built in memory (HDF5's core driver, no backing store) and its image written by
+  // write_file_atomic: HDF5 never meets a full disk (a failed flush there left a half-closed file
+  // that crashed the library at exit), and a failure names the file and the reason.
+  std::vector<char> image;
   try {
     H5::Exception::dontPrint();
-    H5::H5File f(tmp, H5F_ACC_TRUNC);
+    H5::FileAccPropList memory;
+    memory.setCore(1 << 22, false);
+    H5::H5File f(path, H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT, memory);
     H5::StrType str(H5::PredType::C_S1, H5T_VARIABLE);
     H5::DataSpace scalar(H5S_SCALAR);
     auto put_string = [&](const std::string& name, const std::string& value) {
@@ -78,24 +84,28 @@ void write_checkpoint(const std::string& path, const Checkpoint& c) {
       H5::Attribute a = f.createAttribute(k, H5::PredType::NATIVE_DOUBLE, scalar);
       a.write(H5::PredType::NATIVE_DOUBLE, &v);
     }
-    H5::Group g64 = f.createGroup("f64"), g32 = f.createGroup("f32"), g8 = f.createGroup("u8");
-    for (const auto& [k, v] : c.f64) write_array(g64, k, v.data(), v.size(), H5::PredType::NATIVE_DOUBLE);
-    for (const auto& [k, v] : c.f32) write_array(g32, k, v.data(), v.size(), H5::PredType::NATIVE_FLOAT);
-    for (const auto& [k, v] : c.u8) write_array(g8, k, v.data(), v.size(), H5::PredType::NATIVE_UINT8);
-    for (const Checkpoint::View& v : c.views) {
-      if (v.f64) write_array(g64, v.name, v.f64, v.n, H5::PredType::NATIVE_DOUBLE);
-      if (v.f32) write_array(g32, v.name, v.f32, v.n, H5::PredType::NATIVE_FLOAT);
-      if (v.u8) write_array(g8, v.name, v.u8, v.n, H5::PredType::NATIVE_UINT8);
+    {
+      H5::Group g64 = f.createGroup("f64"), g32 = f.createGroup("f32"), g8 = f.createGroup("u8");
+      for (const auto& [k, v] : c.f64) write_array(g64, k, v.data(), v.size(), H5::PredType::NATIVE_DOUBLE);
+      for (const auto& [k, v] : c.f32) write_array(g32, k, v.data(), v.size(), H5::PredType::NATIVE_FLOAT);
+      for (const auto& [k, v] : c.u8) write_array(g8, k, v.data(), v.size(), H5::PredType::NATIVE_UINT8);
+      for (const Checkpoint::View& v : c.views) {
+        if (v.f64) write_array(g64, v.name, v.f64, v.n, H5::PredType::NATIVE_DOUBLE);
+        if (v.f32) write_array(g32, v.name, v.f32, v.n, H5::PredType::NATIVE_FLOAT);
+        if (v.u8) write_array(g8, v.name, v.u8, v.n, H5::PredType::NATIVE_UINT8);
+      }
     }
     f.flush(H5F_SCOPE_GLOBAL);
+    const ssize_t size = H5Fget_file_image(f.getId(), nullptr, 0);
+    if (size <= 0) throw Error("cannot build the checkpoint " + path + " in memory");
+    image.resize(std::size_t(size));
+    if (H5Fget_file_image(f.getId(), image.data(), image.size()) != size)
+      throw Error("cannot build the checkpoint " + path + " in memory");
     f.close();
   } catch (const H5::Exception& e) {
-    std::remove(tmp.c_str());
-    throw Error("cannot write the checkpoint " + tmp + " (disk full or directory not writable?): " + e.getDetailMsg());
+    throw Error("cannot build the checkpoint " + path + " in memory: " + e.getDetailMsg());
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw Error("cannot rename " + tmp + " to " + path + ": " + ec.message());
+  write_file_atomic(path, std::string_view(image.data(), image.size()));
 }
 
 Checkpoint read_checkpoint(const std::string& path) {

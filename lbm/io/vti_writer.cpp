@@ -11,20 +11,19 @@
 #include <vtkXMLPolyDataWriter.h>
 
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 
 #include "lbm/core/error.hpp"
+#include "lbm/io/atomic_file.hpp"
 
 namespace lbm::io {
 
 namespace {
-std::string temporary_name(const std::string& path) { return path + ".tmp"; }
-
-void commit(const std::string& tmp, const std::string& path) {
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw Error("cannot rename " + tmp + " to " + path + ": " + ec.message());
+/// Runs an XML writer into memory, then writes its bytes atomically (io/atomic_file.hpp).
+template <class Writer>
+void write_atomic(Writer& writer, const std::string& path, const char* what) {
+  writer->WriteToOutputStringOn();
+  if (writer->Write() != 1) throw Error(std::string(what) + ": cannot encode " + path);
+  write_file_atomic(path, writer->GetOutputString());
 }
 }  // namespace
 
@@ -47,15 +46,12 @@ void write_vti(const std::string& path, const ImageGeometry& g, const std::vecto
     arr->SetArray(const_cast<float*>(a.values.data()), cells * a.components, 1);
     image->GetCellData()->AddArray(arr);
   }
-  const std::string tmp = temporary_name(path);
   vtkNew<vtkXMLImageDataWriter> writer;
-  writer->SetFileName(tmp.c_str());
   writer->SetInputData(image);
   writer->SetDataModeToAppended();
   writer->SetCompressorTypeToZLib();
   writer->EncodeAppendedDataOff();
-  if (writer->Write() != 1) throw Error("vti: cannot write " + tmp);
-  commit(tmp, path);
+  write_atomic(writer, path, "vti");
 }
 
 void write_vtp(const std::string& path, const SurfaceMesh& mesh) {
@@ -69,30 +65,22 @@ void write_vtp(const std::string& path, const SurfaceMesh& mesh) {
   vtkNew<vtkPolyData> poly;
   poly->SetPoints(points);
   poly->SetPolys(polys);
-  const std::string tmp = temporary_name(path);
   vtkNew<vtkXMLPolyDataWriter> writer;
-  writer->SetFileName(tmp.c_str());
   writer->SetInputData(poly);
   writer->SetDataModeToAppended();
   writer->EncodeAppendedDataOff();
-  if (writer->Write() != 1) throw Error("vtp: cannot write " + tmp);
-  commit(tmp, path);
+  write_atomic(writer, path, "vtp");
 }
 
 void write_pvd(const std::string& path, const std::vector<std::pair<double, std::string>>& entries) {
-  const std::string tmp = temporary_name(path);
-  {
-    std::ofstream out(tmp);
-    out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n";
-    char line[512];
-    for (const auto& [t, file] : entries) {
-      std::snprintf(line, sizeof line, "    <DataSet timestep=\"%.9g\" part=\"0\" file=\"%s\"/>\n", t, file.c_str());
-      out << line;
-    }
-    out << "  </Collection>\n</VTKFile>\n";
-    if (!out) throw Error("pvd: cannot write " + tmp);
+  std::string text = "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n";
+  char line[512];
+  for (const auto& [t, file] : entries) {
+    std::snprintf(line, sizeof line, "    <DataSet timestep=\"%.9g\" part=\"0\" file=\"%s\"/>\n", t, file.c_str());
+    text += line;
   }
-  commit(tmp, path);
+  text += "  </Collection>\n</VTKFile>\n";
+  write_file_atomic(path, text);
 }
 
 }  // namespace lbm::io

@@ -8,10 +8,12 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <numbers>
 #include <optional>
@@ -64,7 +66,40 @@ class SceneRun {
     if (o.restart) load_checkpoint(*o.restart);
   }
 
+  /// Runs the scene. An output that cannot be written (a full disk, a directory that is not
+  /// writable) stops the run with exit 4: it does not go on computing results it cannot save, and
+  /// its last good checkpoint is kept.
   int run() {
+    try {
+      return run_steps();
+    } catch (const WriteError& e) {
+      return stop_on_write_error(e.what());
+    } catch (const fs::filesystem_error& e) {  // the output directories
+      return stop_on_write_error(e.what());
+    }
+  }
+
+  int stop_on_write_error(const std::string& why) {
+    std::error_code ec;
+    const std::vector<fs::path> saved =
+        fs::is_directory(opt_.out / "checkpoint", ec) ? checkpoints() : std::vector<fs::path>{};
+    const std::string next =
+        saved.empty() ? "No checkpoint was written yet: free space, or choose a writable --out, and run again."
+                      : fmt::format("The last good checkpoint is kept: free space and continue with --restart {}",
+                                    saved.back().string());
+    const std::string msg =
+        fmt::format("{}; the run stopped at step {} (t = {:.6g} s) rather than compute results it cannot save. {}", why,
+                    step_, step_ * u_.dt, next);
+    fmt::print(stderr, "lbm_drum: {}\n", msg);
+    try {
+      finish("failed", step_, msg);
+    } catch (const WriteError& again) {
+      fmt::print(stderr, "lbm_drum: summary.json could not be written either: {}\n", again.what());
+    }
+    return 4;
+  }
+
+  int run_steps() {
     const Grid& g = s_.grid();
     const index_t liquid0 = s_.flags().count(kLiquid);
     if (!opt_.quiet) {
@@ -268,23 +303,40 @@ class SceneRun {
         v.u8 = data;
       c.views.push_back(v);
     });
-    const fs::path dir = opt_.out / "checkpoint";
-    const fs::path path = dir / fmt::format("step_{:010d}.h5", step_);
+    const fs::path path = opt_.out / "checkpoint" / fmt::format("step_{:010d}.h5", step_);
     io::write_checkpoint(path.string(), c);
-    // Keep the newest run.checkpoints_kept.
-    std::vector<fs::path> all;
-    for (const auto& e : fs::directory_iterator(dir))
-      if (e.path().extension() == ".h5") all.push_back(e.path());
-    std::sort(all.begin(), all.end());
+    // Keep the newest run.checkpoints_kept (only once the new one is safely written).
+    const std::vector<fs::path> all = checkpoints();
     const std::size_t keep = std::size_t(case_.integer("run.checkpoints_kept"));
     for (std::size_t k = 0; k + keep < all.size(); ++k) fs::remove(all[k]);
   }
 
+  /// The run's checkpoints, oldest first (their names sort by step).
+  std::vector<fs::path> checkpoints() const {
+    std::vector<fs::path> all;
+    for (const auto& e : fs::directory_iterator(opt_.out / "checkpoint"))
+      if (e.path().extension() == ".h5") all.push_back(e.path());
+    std::sort(all.begin(), all.end());
+    return all;
+  }
+
+  /// A checkpoint that cannot be read, or lacks what this build writes, is bad input (exit 2).
   void load_checkpoint(const std::string& file) {
+    try {
+      restore(file);
+    } catch (const CaseError&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw CaseError(
+          fmt::format("--restart {}: {}; accepted: a checkpoint this build wrote for this case "
+                      "(OUT/checkpoint/step_*.h5)",
+                      file, e.what()));
+    }
+  }
+
+  void restore(const std::string& file) {
     const io::Checkpoint c = io::read_checkpoint(file);
-    auto refuse = [&](const std::string& why) {
-      throw CaseError(fmt::format("--restart {}: {}; nothing was written", file, why));
-    };
+    auto refuse = [&](const std::string& why) { throw CaseError(fmt::format("--restart {}: {}", file, why)); };
     if (c.number("format_version") != kFormatVersion)
       refuse(fmt::format("checkpoint format {} but this build reads format {}", c.number("format_version"),
                          kFormatVersion));
@@ -343,8 +395,11 @@ class SceneRun {
     std::ifstream in(path);
     std::string text = header, line;
     std::getline(in, line);
+    // Only whole rows (a full disk may have cut the last one short).
+    const auto columns = std::count(header.begin(), header.end(), ',');
     while (std::getline(in, line))
-      if (!line.empty() && std::stol(line.substr(0, line.find(','))) <= step) text += line + "\n";
+      if (std::count(line.begin(), line.end(), ',') == columns && std::stol(line.substr(0, line.find(','))) <= step)
+        text += line + "\n";
     write_text_atomic(path, text);
   }
 
@@ -623,7 +678,7 @@ class SceneRun {
         cv.total() - conversions_out_.total(), cv.flicker - conversions_out_.flicker, checked_stranded_);
     conversions_out_ = conversions_;
     ts_.flush();
-    if (!ts_) throw Error("cannot write " + (opt_.out / "timeseries.csv").string() + " (disk full?)");
+    if (!ts_) throw WriteError("cannot write " + (opt_.out / "timeseries.csv").string() + ": " + std::strerror(errno));
     if (case_.flag("output.vtk"))
       write_snapshot(step, fmt::format("{}_{:06d}.vti", sc_.kind_name, series_.size()), true);
     if (step > 0) progress(step);

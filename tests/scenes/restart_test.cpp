@@ -1,7 +1,9 @@
 // Checkpoints and restarts: a drum run stopped at its midpoint, or interrupted by SIGINT at an
 // arbitrary step, and continued with --restart ends with the same fields, bit for bit, as the
-// uninterrupted run (double and float); a checkpoint of another case or precision is refused.
+// uninterrupted run (double and float); a checkpoint of another case or precision is refused; the
+// same run with 1 and 2 threads gives the same fields bit for bit.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <chrono>
 #include <csignal>
@@ -83,10 +85,10 @@ void stopped_at_midpoint(const std::string& precision) {
 TEST(Restart, StoppedAtTheMidpointEndsBitIdenticalDouble) { stopped_at_midpoint("double"); }
 TEST(Restart, StoppedAtTheMidpointEndsBitIdenticalFloat) { stopped_at_midpoint("float"); }
 
-TEST(Restart, InterruptedBySigintContinuesBitIdentical) {
-  const fs::path tmp = fs::temp_directory_path() / "lbm_restart_sigint";
+void interrupted_by_sigint(const std::string& precision) {
+  const fs::path tmp = fs::temp_directory_path() / ("lbm_restart_sigint_" + precision);
   fs::remove_all(tmp);
-  const auto sets = with(kDrum, {"run.end_time=1.0"});
+  const auto sets = with(kDrum, {"run.end_time=1.0", "numerics.precision=" + precision});
   ASSERT_EQ(run(tmp / "whole", sets), 0);
   // Interrupt once the run has written its second snapshot: well inside the run however fast it is
   // (a fixed delay outlived the whole run once the kernels got faster).
@@ -107,6 +109,32 @@ TEST(Restart, InterruptedBySigintContinuesBitIdentical) {
   ASSERT_EQ(run(tmp / "cut", sets, newest_checkpoint(tmp / "cut").string()), 0);
   EXPECT_EQ(differences(tmp / "whole", tmp / "cut"), 0);
 }
+
+TEST(Restart, InterruptedBySigintContinuesBitIdenticalDouble) { interrupted_by_sigint("double"); }
+TEST(Restart, InterruptedBySigintContinuesBitIdenticalFloat) { interrupted_by_sigint("float"); }
+
+/// The drum with end walls, 32 x 32 x 8 cells: every loop that may split across threads does
+/// (each has more than 4096 cells or 256 wall cells).
+const std::vector<std::string> kEndWalls = {"drum.axial=walls", "drum.length=0.05"};
+
+/// The same run with 1 and with 2 OpenMP threads: every array of the final checkpoint equal.
+void thread_count_independent(const std::string& precision) {
+  const fs::path tmp = fs::temp_directory_path() / ("lbm_threads_" + precision);
+  fs::remove_all(tmp);
+  const auto sets = with(with(kDrum, kEndWalls), {"run.end_time=0.5", "numerics.precision=" + precision});
+  const int before = omp_get_max_threads();
+  omp_set_num_threads(1);
+  ASSERT_EQ(run(tmp / "one", sets), 0);
+  omp_set_num_threads(2);
+  ASSERT_EQ(run(tmp / "two", sets), 0);
+  omp_set_num_threads(before);
+  const long diff = differences(tmp / "one", tmp / "two");
+  std::printf("%s drum with end walls: %ld array entries differ between 1 and 2 threads\n", precision.c_str(), diff);
+  EXPECT_EQ(diff, 0);
+}
+
+TEST(Determinism, OneAndTwoThreadsGiveTheSameFieldsDouble) { thread_count_independent("double"); }
+TEST(Determinism, OneAndTwoThreadsGiveTheSameFieldsFloat) { thread_count_independent("float"); }
 
 TEST(Restart, CheckpointOfAnotherCaseOrPrecisionIsRefused) {
   const fs::path tmp = fs::temp_directory_path() / "lbm_restart_refused";
