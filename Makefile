@@ -7,14 +7,16 @@
 
 BUILD    ?= build
 SAN_BUILD ?= build-sanitize
+FUZZ_BUILD ?= build-fuzz
+FUZZ_SECONDS ?= 60
 JOBS     ?= $(shell nproc)
 CTEST_JOBS ?= $(JOBS)
 
 DEB_PACKAGES := build-essential cmake git pkg-config libeigen3-dev libhdf5-dev libvtk9-dev \
-  libtomlplusplus-dev libcli11-dev libfmt-dev libgtest-dev clang-format \
+  libtomlplusplus-dev libcli11-dev libfmt-dev libgtest-dev clang-format clang libclang-rt-14-dev \
   python3-numpy python3-matplotlib python3-vtk9 python3-h5py openfoam
 
-.PHONY: all deps build run test quick stability sanitize format format-check clean
+.PHONY: all deps build run test quick stability sanitize fuzz format format-check clean
 
 all: build
 
@@ -57,6 +59,15 @@ sanitize: deps
 	cd $(SAN_BUILD) && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	  ctest --output-on-failure -j $(CTEST_JOBS) -L quick
 
+# New inputs go to $(FUZZ_BUILD)/corpus; the kept corpus (tests/fuzz/corpus) is read only. A crash,
+# hang (10 s) or leak fails the target and leaves the input in $(FUZZ_BUILD).
+fuzz: deps
+	cmake -S tests/fuzz -B $(FUZZ_BUILD) -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo
+	cmake --build $(FUZZ_BUILD) -j $(JOBS)
+	mkdir -p $(FUZZ_BUILD)/corpus
+	cd $(FUZZ_BUILD) && ./case_fuzz -max_total_time=$(FUZZ_SECONDS) -timeout=10 -rss_limit_mb=4096 \
+	  -print_final_stats=1 corpus $(CURDIR)/tests/fuzz/corpus
+
 format:
 	git ls-files '*.cpp' '*.hpp' | xargs clang-format -i
 
@@ -64,4 +75,4 @@ format-check:
 	git ls-files '*.cpp' '*.hpp' | xargs clang-format --dry-run --Werror
 
 clean:
-	rm -rf $(BUILD) $(SAN_BUILD)
+	rm -rf $(BUILD) $(SAN_BUILD) $(FUZZ_BUILD)
