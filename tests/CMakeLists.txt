@@ -122,3 +122,19 @@ if(NOT LBM_SANITIZE)
       ENVIRONMENT "LBM_DRUM=$<TARGET_FILE:lbm_drum>;OMP_NUM_THREADS=1;PYTHONDONTWRITEBYTECODE=1")
   endforeach()
 endif()
+# lbm_drum as a process (tests/reliability/interrupt.py): SIGINT and SIGTERM between two outputs,
+# restarted bit for bit, in both precisions; edited checkpoints refused.
+if(NOT LBM_SANITIZE)
+  foreach(sig SIGINT SIGTERM)
+    foreach(precision double float)
+      add_test(NAME Reliability.${sig}.${precision}
+               COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/reliability/interrupt.py signal ${sig} ${precision})
+      set_tests_properties(Reliability.${sig}.${precision} PROPERTIES LABELS "reliability" TIMEOUT 300
+        ENVIRONMENT "LBM_DRUM=$<TARGET_FILE:lbm_drum>;OMP_NUM_THREADS=1;PYTHONDONTWRITEBYTECODE=1")
+    endforeach()
+  endforeach()
+  add_test(NAME Reliability.incompatible_checkpoint
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/reliability/interrupt.py incompatible)
+  set_tests_properties(Reliability.incompatible_checkpoint PROPERTIES LABELS "reliability" TIMEOUT 300
+    ENVIRONMENT "LBM_DRUM=$<TARGET_FILE:lbm_drum>;OMP_NUM_THREADS=1;PYTHONDONTWRITEBYTECODE=1")
+endif()
