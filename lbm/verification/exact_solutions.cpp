@@ -7,6 +7,14 @@ namespace lbm::exact {
 
 double poiseuille(double y, double h, double g, double nu) { return g * (h * h - y * y) / (2.0 * nu); }
 
+double LayeredChannel::velocity(double s) const {
+  // u1 = -G s^2 / (2 mu1) + c1 s;  u2 = -G s^2 / (2 mu2) + c2 s + c3, with mu1 c1 = mu2 c2 (the
+  // stress), u1(a) = u2(a) and u2(h) = u_top.
+  const double c1 = (u_top + G * (h * h - a * a) / (2 * mu2) + G * a * a / (2 * mu1)) / (a + mu1 / mu2 * (h - a));
+  const double c2 = mu1 / mu2 * c1, c3 = u_top + G * h * h / (2 * mu2) - c2 * h;
+  return s < a ? -G * s * s / (2 * mu1) + c1 * s : -G * s * s / (2 * mu2) + c2 * s + c3;
+}
+
 double BinghamPoiseuille::plug_velocity() const {
   const double y0 = plug_half_width();
   return y0 >= h ? 0.0 : G * (h - y0) * (h - y0) / (2.0 * mu_p);

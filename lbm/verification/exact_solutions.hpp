@@ -18,6 +18,15 @@ struct BinghamPoiseuille {
   double velocity(double y) const;
 };
 
+/// Two immiscible layers in a channel: a fixed wall at s = 0, a wall at s = h moving at u_top, the
+/// interface at s = a; fluid 1 (s < a) of dynamic viscosity mu1, fluid 2 of mu2, driven by a force
+/// density G along the walls. Velocity and shear stress are continuous at the interface; G = 0
+/// is the layered Couette flow, u_top = 0 the layered Poiseuille flow.
+struct LayeredChannel {
+  double h, a, mu1, mu2, G, u_top;
+  double velocity(double s) const;
+};
+
 /// Taylor-Couette flow between radii r1 < r2 turning at omega1, omega2: u_theta = A r + B / r.
 struct TaylorCouette {
   double r1, r2, omega1, omega2;

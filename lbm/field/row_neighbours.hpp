@@ -1,0 +1,35 @@
+/// \brief The linear indices of the D3Q19 neighbours x + c_i of every cell of one row (y, z) of a
+/// periodic grid: the row bases are found once per row, so a cell's 19 neighbours cost one
+/// compare-and-add each (the stencil sweeps of the colour-gradient model read them all).
+#pragma once
+
+#include "lbm/core/types.hpp"
+#include "lbm/field/grid.hpp"
+#include "lbm/lattice/d3q19.hpp"
+
+namespace lbm {
+
+class RowNeighbours {
+ public:
+  RowNeighbours(const Grid& g, int y, int z) : nx_(g.nx) {
+    for (int i = 0; i < D3Q19::Q; ++i) {
+      const auto& c = D3Q19::c[i];
+      base_[i] = g.index(0, Grid::wrap_near(y + c[1], g.ny), Grid::wrap_near(z + c[2], g.nz));
+    }
+  }
+  /// The neighbour x + c_i of cell x of the row, or x - c_i with `sign` = -1.
+  index_t at(int x, int i, int sign = 1) const {
+    const int i_row = sign > 0 ? i : D3Q19::opposite(i);
+    return base_[i_row] + Grid::wrap_near(x + sign * D3Q19::c[i][0], nx_);
+  }
+  /// All 19 neighbours x + c_i of cell x.
+  void of(int x, index_t* out) const {
+    for (int i = 0; i < D3Q19::Q; ++i) out[i] = base_[i] + Grid::wrap_near(x + D3Q19::c[i][0], nx_);
+  }
+
+ private:
+  int nx_;
+  index_t base_[D3Q19::Q];
+};
+
+}  // namespace lbm

@@ -1,0 +1,300 @@
+/// \brief Two immiscible fluids R and B resolved on one D3Q19 lattice: the colour-gradient model
+/// (Gunstensen et al., PRA 43 (1991) 4320; recolouring of Latva-Kokko & Rothman, PRE 71 (2005)
+/// 056702; the continuum-surface-force tension of Liu, Valocchi & Kang, PRE 85 (2012) 046309).
+///
+/// Each fluid cell holds two population sets, R_i and B_i; the total f_i = R_i + B_i is collided
+/// as one fluid. One time step, in order:
+///   1. densities rho_R, rho_B and the order parameter phi (colour_gradient/phase_field.hpp);
+///      wall cells take the weighted mean phi of their fluid neighbours (a neutral wall, a 90
+///      degree contact angle)
+///   2. grad phi (isotropic stencil) and the interface normal n
+///   3. per cell: kappa = -div n and the force density F = body force + (sigma / 2) kappa grad phi
+///      (colour_gradient/surface_tension.hpp); TRT + Guo collision of f with nu from the harmonic
+///      interpolation of nu_R and nu_B; recolouring into R_i, B_i (colour_gradient/recolouring.hpp)
+///   4. both sets streamed (two lattices, pull); at every wall link the half-way bounce-back with
+///      the moving-wall term, split between the colours by the cell's shares
+/// This is the readable reference form of the model: scalar, one OpenMP loop per sweep. Both
+/// fluids have the lattice density 1 at rest (density ratio 1); each colour's mass is kept to
+/// round-off.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <vector>
+
+#include "lbm/boundary/link_list.hpp"
+#include "lbm/collision/collision_models.hpp"
+#include "lbm/colour_gradient/phase_field.hpp"
+#include "lbm/colour_gradient/recolouring.hpp"
+#include "lbm/colour_gradient/surface_tension.hpp"
+#include "lbm/core/aligned_buffer.hpp"
+#include "lbm/core/error.hpp"
+#include "lbm/core/types.hpp"
+#include "lbm/field/flag_field.hpp"
+#include "lbm/field/pdf_field.hpp"
+#include "lbm/field/row_neighbours.hpp"
+#include "lbm/geometry/sdf.hpp"
+#include "lbm/lattice/d3q19.hpp"
+
+namespace lbm {
+
+struct ColourGradientSetup {
+  Grid grid;
+  Walls walls;                                ///< empty: a fully periodic box (walls are half-way: q is not used yet)
+  double nu_r = 1.0 / 6.0, nu_b = 1.0 / 6.0;  ///< kinematic viscosities, lattice units
+  double sigma = 0;                           ///< interfacial tension, lattice units
+  double beta = 0.7;                          ///< recolouring strength (interface width)
+  std::array<double, 3> force_density{0, 0, 0};  ///< uniform body force per volume
+  std::array<double, 3> gravity{0, 0, 0};        ///< acceleration, times each cell's density
+  double magic = 3.0 / 16.0;                     ///< TRT Lambda
+};
+
+/// The macroscopic state of one cell (the velocity includes the half-force shift).
+struct ColourCell {
+  double rho_r, rho_b, ux, uy, uz;
+};
+
+template <Real T>
+class ColourGradientSolver {
+ public:
+  using L = D3Q19;
+
+  explicit ColourGradientSolver(const ColourGradientSetup& s)
+      : setup_(s), flags_(s.grid), r_(s.grid), b_(s.grid), r_next_(s.grid), b_next_(s.grid) {
+    if (!(s.nu_r > 0) || !(s.nu_b > 0)) throw Error("colour gradient: the viscosities must be positive");
+    if (!(s.beta > 0) || s.beta > 1) throw Error("colour gradient: beta must be in (0, 1]");
+    flag_walls(s.walls, flags_);
+    links_ = build_links(s.walls, flags_, WallScheme::kHalfWay);
+    const std::size_t n = std::size_t(s.grid.size());
+    phi_ = AlignedBuffer<T>(n, T(0));
+    for (auto& v : grad_) v = AlignedBuffer<T>(n, T(0));
+    for (auto& v : normal_) v = AlignedBuffer<T>(n, T(0));
+    for (auto& v : velocity_) v = AlignedBuffer<T>(n, T(0));
+    // The wall cells next to the fluid: their phi is set each step for the gradient stencil.
+    const Grid& g = s.grid;
+    for (int z = 0; z < g.nz; ++z)
+      for (int y = 0; y < g.ny; ++y)
+        for (int x = 0; x < g.nx; ++x) {
+          const index_t c = g.index(x, y, z);
+          if (!flags_.is_wall(c)) continue;
+          for (int i = 1; i < L::Q; ++i)
+            if (!flags_.is_wall(g.neighbour(x, y, z, L::c[i][0], L::c[i][1], L::c[i][2]))) {
+              wet_walls_.push_back(c);
+              break;
+            }
+        }
+  }
+
+  const Grid& grid() const { return setup_.grid; }
+  const FlagField& flags() const { return flags_; }
+  const ColourGradientSetup& setup() const { return setup_; }
+
+  /// Sets every fluid cell to the equilibrium of fn(x, y, z) = ColourCell.
+  template <class Fn>
+  void initialise(Fn fn) {
+    const Grid& g = grid();
+    for (int z = 0; z < g.nz; ++z)
+      for (int y = 0; y < g.ny; ++y)
+        for (int x = 0; x < g.nx; ++x) {
+          const index_t n = g.index(x, y, z);
+          const ColourCell c = flags_.is_wall(n) ? ColourCell{0, 0, 0, 0, 0} : fn(x, y, z);
+          const double rho = c.rho_r + c.rho_b, usq = c.ux * c.ux + c.uy * c.uy + c.uz * c.uz;
+          for (int i = 0; i < L::Q; ++i) {
+            const double cu = L::c[i][0] * c.ux + L::c[i][1] * c.uy + L::c[i][2] * c.uz;
+            const double feq = L::w[i] * (1 + 3 * cu + 4.5 * cu * cu - 1.5 * usq);
+            r_(n, i) = T(c.rho_r * feq), b_(n, i) = T(c.rho_b * feq);
+          }
+          phi_[std::size_t(n)] = T(colour::order_parameter(c.rho_r, c.rho_b));
+          if (rho > 0)
+            velocity_[0][std::size_t(n)] = T(c.ux), velocity_[1][std::size_t(n)] = T(c.uy),
+            velocity_[2][std::size_t(n)] = T(c.uz);
+        }
+  }
+
+  void step() {
+    densities();
+    gradients();
+    collide_and_recolour();
+    stream();
+    ++steps_;
+  }
+
+  long steps() const { return steps_; }
+
+  ColourCell cell(int x, int y, int z) const {
+    const index_t n = grid().index(x, y, z);
+    double rr = 0, rb = 0;
+    for (int i = 0; i < L::Q; ++i) rr += r_(n, i), rb += b_(n, i);
+    const std::size_t k = std::size_t(n);
+    return {rr, rb, double(velocity_[0][k]), double(velocity_[1][k]), double(velocity_[2][k])};
+  }
+  /// The order parameter of the last step (recomputed at the start of the next).
+  double phi(int x, int y, int z) const { return phi_[std::size_t(grid().index(x, y, z))]; }
+
+  /// Total mass of each colour over the fluid cells.
+  std::array<double, 2> masses() const {
+    double mr = 0, mb = 0;
+    for (index_t n = 0; n < grid().size(); ++n) {
+      if (flags_.is_wall(n)) continue;
+      for (int i = 0; i < L::Q; ++i) mr += r_(n, i), mb += b_(n, i);
+    }
+    return {mr, mb};
+  }
+
+  /// Largest |u| of the last collision over the fluid cells.
+  double max_speed() const {
+    double m = 0;
+    for (index_t n = 0; n < grid().size(); ++n) {
+      if (flags_.is_wall(n)) continue;
+      const std::size_t k = std::size_t(n);
+      m = std::max(m, std::sqrt(double(velocity_[0][k]) * velocity_[0][k] + double(velocity_[1][k]) * velocity_[1][k] +
+                                double(velocity_[2][k]) * velocity_[2][k]));
+    }
+    return m;
+  }
+
+  std::size_t field_bytes() const { return 4 * r_.bytes() + flags_.bytes() + 10 * phi_.bytes(); }
+
+ private:
+  /// fn(x, y, z, n, row) for every fluid cell, rows split across the threads.
+  template <class Fn>
+  void for_each_fluid_cell(Fn fn) const {
+    const Grid& g = grid();
+#pragma omp parallel for collapse(2) schedule(static) if (g.size() > 4096)
+    for (int z = 0; z < g.nz; ++z)
+      for (int y = 0; y < g.ny; ++y) {
+        const RowNeighbours row(g, y, z);
+        for (int x = 0; x < g.nx; ++x) {
+          const index_t n = g.index(x, y, z);
+          if (!flags_.is_wall(n)) fn(x, n, row);
+        }
+      }
+  }
+
+  void densities() {
+    const Grid& g = grid();
+    for_each_fluid_cell([&](int, index_t n, const RowNeighbours&) {
+      T rr = 0, rb = 0;
+      for (int i = 0; i < L::Q; ++i) rr += r_(n, i), rb += b_(n, i);
+      phi_[std::size_t(n)] = colour::order_parameter(rr, rb);
+    });
+    // A neutral wall: the weighted mean of the fluid neighbours' phi.
+#pragma omp parallel for schedule(static) if (g.size() > 4096)
+    for (std::size_t k = 0; k < wet_walls_.size(); ++k) {
+      const index_t n = wet_walls_[k];
+      const auto [x, y, z] = g.coords(n);
+      T sum = 0, wsum = 0;
+      for (int i = 1; i < L::Q; ++i) {
+        const index_t nb = g.neighbour(x, y, z, L::c[i][0], L::c[i][1], L::c[i][2]);
+        if (flags_.is_wall(nb)) continue;
+        sum += T(L::w[i]) * phi_[std::size_t(nb)], wsum += T(L::w[i]);
+      }
+      phi_[std::size_t(n)] = sum / wsum;
+    }
+  }
+
+  void gradients() {
+    for_each_fluid_cell([&](int x, index_t n, const RowNeighbours& row) {
+      index_t nb[L::Q];
+      row.of(x, nb);
+      const std::array<T, 3> d = colour::isotropic_gradient<T>(nb, [&](index_t m) { return phi_[std::size_t(m)]; });
+      const std::array<T, 3> nn = colour::interface_normal(d);
+      for (int a = 0; a < 3; ++a) grad_[a][std::size_t(n)] = d[a], normal_[a][std::size_t(n)] = nn[a];
+    });
+  }
+
+  void collide_and_recolour() {
+    const T sigma = T(setup_.sigma), beta = T(setup_.beta), nu_r = T(setup_.nu_r), nu_b = T(setup_.nu_b);
+    const TRT trt{setup_.magic};
+    for_each_fluid_cell([&](int x, index_t n, const RowNeighbours& row) {
+      const std::size_t k = std::size_t(n);
+      T f[L::Q], rr = 0, rb = 0, jx = 0, jy = 0, jz = 0;
+      for (int i = 0; i < L::Q; ++i) {
+        const T ri = r_(n, i), bi = b_(n, i);
+        f[i] = ri + bi, rr += ri, rb += bi;
+        jx += T(L::c[i][0]) * f[i], jy += T(L::c[i][1]) * f[i], jz += T(L::c[i][2]) * f[i];
+      }
+      const T rho = rr + rb;
+      const std::array<T, 3> grad{grad_[0][k], grad_[1][k], grad_[2][k]};
+      std::array<T, 3> force{T(setup_.force_density[0]) + rho * T(setup_.gravity[0]),
+                             T(setup_.force_density[1]) + rho * T(setup_.gravity[1]),
+                             T(setup_.force_density[2]) + rho * T(setup_.gravity[2])};
+      if (sigma != T(0)) {
+        index_t nb[L::Q];
+        row.of(x, nb);
+        const T div_n = colour::isotropic_divergence<T>(nb, [&](index_t m) {
+          const std::size_t j = std::size_t(m);
+          return std::array<T, 3>{normal_[0][j], normal_[1][j], normal_[2][j]};
+        });
+        const std::array<T, 3> fs = colour::surface_force(sigma, grad, div_n);
+        for (int a = 0; a < 3; ++a) force[a] += fs[a];
+      }
+      const T ux = (jx + T(0.5) * force[0]) / rho, uy = (jy + T(0.5) * force[1]) / rho,
+              uz = (jz + T(0.5) * force[2]) / rho;
+      velocity_[0][k] = ux, velocity_[1][k] = uy, velocity_[2][k] = uz;
+      const T nu = colour::harmonic_viscosity(colour::order_parameter(rr, rb), nu_r, nu_b);
+      const T tau = T(3) * nu + T(0.5);
+      const T wp = T(1) / tau, wm = trt.omega_minus(tau);
+      const T usq = ux * ux + uy * uy + uz * uz, uf = ux * force[0] + uy * force[1] + uz * force[2];
+      // Rest direction.
+      {
+        const T w = T(L::w[0]);
+        const T feq = w * rho * (T(1) - T(1.5) * usq);
+        f[0] += -wp * (f[0] - feq) + (T(1) - T(0.5) * wp) * w * T(-3) * uf;
+      }
+      // Pairs (i, i + 1), i odd: the even and odd parts relax apart (TRT), with Guo's source.
+      for (int i = 1; i < L::Q; i += 2) {
+        const T w = T(L::w[i]);
+        const T cu = T(L::c[i][0]) * ux + T(L::c[i][1]) * uy + T(L::c[i][2]) * uz;
+        const T cf = T(L::c[i][0]) * force[0] + T(L::c[i][1]) * force[1] + T(L::c[i][2]) * force[2];
+        const T eq_even = w * rho * (T(1) + T(4.5) * cu * cu - T(1.5) * usq), eq_odd = T(3) * w * rho * cu;
+        const T even = T(0.5) * (f[i] + f[i + 1]), odd = T(0.5) * (f[i] - f[i + 1]);
+        const T src_even = (T(1) - T(0.5) * wp) * w * (T(-3) * uf + T(9) * cu * cf);
+        const T src_odd = (T(1) - T(0.5) * wm) * T(3) * w * cf;
+        const T de = -wp * (even - eq_even) + src_even, dodd = -wm * (odd - eq_odd) + src_odd;
+        f[i] += de + dodd, f[i + 1] += de - dodd;
+      }
+      T rc[L::Q], bc[L::Q];
+      colour::recolour(f, rr, rb, grad, beta, rc, bc);
+      for (int i = 0; i < L::Q; ++i) r_(n, i) = rc[i], b_(n, i) = bc[i];
+    });
+  }
+
+  void stream() {
+    const Grid& g = grid();
+    for_each_fluid_cell([&](int x, index_t n, const RowNeighbours& row) {
+      for (int i = 0; i < L::Q; ++i) {
+        const index_t from = row.at(x, i, -1);
+        r_next_(n, i) = r_(from, i), b_next_(n, i) = b_(from, i);
+      }
+    });
+    // Wall links: the population leaving into the wall (dir j) returns as i = opposite(j), with
+    // the moving-wall momentum 6 w_i c_i.u_w split by the cell's colour shares.
+#pragma omp parallel for schedule(static) if (g.size() > 4096)
+    for (std::size_t k = 0; k < links_.cells.size(); ++k) {
+      const index_t n = links_.cells[k];
+      const T share_r = T(0.5) * (T(1) + phi_[std::size_t(n)]);
+      for (index_t l = links_.offsets[k]; l < links_.offsets[k + 1]; ++l) {
+        const WallLink& link = links_.links[std::size_t(l)];
+        const int j = link.dir, i = L::opposite(j);
+        const T moving = T(6 * L::w[i] * link.cu_wall);
+        r_next_(n, i) = r_(n, j) + share_r * moving;
+        b_next_(n, i) = b_(n, j) + (T(1) - share_r) * moving;
+      }
+    }
+    r_.swap(r_next_);
+    b_.swap(b_next_);
+  }
+
+  ColourGradientSetup setup_;
+  FlagField flags_;
+  LinkList links_;
+  PdfField<T> r_, b_, r_next_, b_next_;  ///< unshifted populations of each colour
+  AlignedBuffer<T> phi_;
+  std::array<AlignedBuffer<T>, 3> grad_, normal_, velocity_;
+  std::vector<index_t> wet_walls_;
+  long steps_ = 0;
+};
+
+}  // namespace lbm

@@ -1,0 +1,185 @@
+// The colour-gradient two-phase model (solver/colour_gradient_solver.hpp) against exact solutions:
+// layered Poiseuille and Couette flow at viscosity ratios 10 and 100 (the piecewise profile), and
+// a static droplet (the Laplace law for three radii, the spurious currents); each colour's mass
+// kept to round-off; the recolouring and the harmonic viscosity as units. Density ratio 1 only:
+// the model has no density ratio yet.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <random>
+
+#include "lbm/colour_gradient/phase_field.hpp"
+#include "lbm/colour_gradient/recolouring.hpp"
+#include "lbm/solver/colour_gradient_solver.hpp"
+#include "lbm/verification/exact_solutions.hpp"
+
+namespace lbm {
+namespace {
+
+using L = D3Q19;
+
+TEST(Recolouring, KeepsEachColourAndEveryDirectionsTotal) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 0.1);
+  for (int trial = 0; trial < 100; ++trial) {
+    double f[L::Q], r[L::Q], b[L::Q];
+    for (double& v : f) v = u(rng);
+    double rho = 0;
+    for (double v : f) rho += v;
+    const double rho_r = rho * u(rng) * 10, rho_b = rho - rho_r;
+    const std::array<double, 3> grad{u(rng) - 0.05, u(rng) - 0.05, u(rng) - 0.05};
+    colour::recolour(f, rho_r, rho_b, grad, 0.7, r, b);
+    double sr = 0, sb = 0;
+    for (int i = 0; i < L::Q; ++i) {
+      EXPECT_NEAR(r[i] + b[i], f[i], 1e-15);
+      sr += r[i], sb += b[i];
+    }
+    EXPECT_NEAR(sr, rho_r, 1e-14);
+    EXPECT_NEAR(sb, rho_b, 1e-14);
+    // The separating term moves R along +grad phi: more R populations point up the gradient.
+    double flux = 0;
+    for (int i = 0; i < L::Q; ++i)
+      flux += (r[i] - rho_r / rho * f[i]) * (L::c[i][0] * grad[0] + L::c[i][1] * grad[1] + L::c[i][2] * grad[2]);
+    EXPECT_GT(flux, 0.0);
+  }
+}
+
+TEST(Recolouring, HarmonicViscosityKeepsTheBulkValues) {
+  EXPECT_DOUBLE_EQ(colour::harmonic_viscosity(1.0, 0.01, 1.0), 0.01);
+  EXPECT_DOUBLE_EQ(colour::harmonic_viscosity(-1.0, 0.01, 1.0), 1.0);
+  EXPECT_NEAR(colour::harmonic_viscosity(0.0, 0.01, 1.0), 2.0 / (1 / 0.01 + 1 / 1.0), 1e-15);
+}
+
+struct ChannelResult {
+  double l2, bulk_max, interface_max;
+  std::array<double, 2> drift;
+};
+
+/// H cells between half-way walls at s = 0 and s = H (s = y - 1/2); fluid B below the middle, R
+/// (viscosity ratio `ratio` lower) above. Run until the profile changes by less than 1e-8 of its
+/// largest value over 2000 steps; errors relative to the largest exact speed: l2, and the largest
+/// in the bulk (|phi| > 0.99) and over all cells.
+ChannelResult layered_channel(int H, double ratio, bool couette) {
+  ColourGradientSetup s;
+  s.grid = {1, H + 2, 1};
+  // TRT: the steady state does not depend on tau; the larger nu_B shortens the run.
+  s.nu_b = 1.5, s.nu_r = 1.5 / ratio;
+  const double U = 0.01, G = couette ? 0.0 : 1e-6;
+  s.force_density = {G, 0, 0};
+  s.walls.push_back(plane_wall(Vec3(0, 0.5, 0), Vec3(0, 1, 0)));
+  s.walls.push_back(
+      plane_wall(Vec3(0, H + 0.5, 0), Vec3(0, -1, 0), [&](const Vec3&) { return Vec3(couette ? U : 0.0, 0, 0); }));
+  ColourGradientSolver<double> cg(s);
+  const double a = H / 2.0;
+  cg.initialise([&](int, int y, int) {
+    const double phi = std::tanh((y - 0.5 - a) / 2.0);
+    return ColourCell{(1 + phi) / 2, (1 - phi) / 2, 0, 0, 0};
+  });
+  const exact::LayeredChannel ex{double(H), a, s.nu_b, s.nu_r, G, couette ? U : 0.0};
+  const auto m0 = cg.masses();
+  std::vector<double> prev(std::size_t(H + 2), 0.0);
+  for (long steps = 0;; steps += 2000) {
+    for (int t = 0; t < 2000; ++t) cg.step();
+    double change = 0, top = 1e-300;
+    for (int y = 1; y <= H; ++y) {
+      const double u = cg.cell(0, y, 0).ux;
+      change = std::max(change, std::abs(u - prev[std::size_t(y)]));
+      top = std::max(top, std::abs(u));
+      prev[std::size_t(y)] = u;
+    }
+    if (change < 1e-8 * top) break;
+    if (steps > 2000000) {
+      ADD_FAILURE() << "no steady state after " << steps << " steps";
+      break;
+    }
+  }
+  double umax = 0, e2 = 0, n2 = 0, bulk = 0, all = 0;
+  for (int y = 1; y <= H; ++y) {
+    const double ue = ex.velocity(y - 0.5), e = std::abs(cg.cell(0, y, 0).ux - ue);
+    umax = std::max(umax, std::abs(ue));
+    e2 += e * e, n2 += ue * ue, all = std::max(all, e);
+    if (std::abs(cg.phi(0, y, 0)) > 0.99) bulk = std::max(bulk, e);
+  }
+  const auto m1 = cg.masses();
+  return {std::sqrt(e2 / n2), bulk / umax, all / umax, {m1[0] / m0[0] - 1, m1[1] / m0[1] - 1}};
+}
+
+void expect_layered(bool couette, double ratio) {
+  const ChannelResult r = layered_channel(128, ratio, couette);
+  std::printf(
+      "layered %s, viscosity ratio %g, 128 cells: l2 error %.3e, bulk max %.3e, max %.3e (in the "
+      "interface); mass drift R %.1e B %.1e\n",
+      couette ? "Couette" : "Poiseuille", ratio, r.l2, r.bulk_max, r.interface_max, r.drift[0], r.drift[1]);
+  EXPECT_LT(r.l2, 0.01);
+  EXPECT_LT(r.bulk_max, 0.01);
+  // The diffuse interface (4-5 cells) smooths the kink: the largest error sits there.
+  EXPECT_LT(r.interface_max, 0.03);
+  EXPECT_LT(std::abs(r.drift[0]), 1e-10);
+  EXPECT_LT(std::abs(r.drift[1]), 1e-10);
+}
+
+TEST(ColourGradient, LayeredPoiseuilleViscosityRatio10) { expect_layered(false, 10); }
+TEST(ColourGradient, LayeredPoiseuilleViscosityRatio100) { expect_layered(false, 100); }
+TEST(ColourGradient, LayeredCouetteViscosityRatio10) { expect_layered(true, 10); }
+TEST(ColourGradient, LayeredCouetteViscosityRatio100) { expect_layered(true, 100); }
+
+/// An R droplet of radius r0 in B, in a periodic box of 2 r0 + 12 cells, at rest for 1500 steps.
+struct Droplet {
+  double radius, dp, laplace, spurious;
+  std::array<double, 2> drift;
+};
+
+Droplet static_droplet(double r0, double sigma) {
+  const int n = int(2 * r0) + 12;
+  ColourGradientSetup s;
+  s.grid = {n, n, n};
+  s.sigma = sigma;
+  ColourGradientSolver<double> cg(s);
+  const double c = (n - 1) / 2.0;
+  auto radius = [c](int x, int y, int z) {
+    return std::sqrt((x - c) * (x - c) + (y - c) * (y - c) + (z - c) * (z - c));
+  };
+  cg.initialise([&](int x, int y, int z) {
+    const double phi = -std::tanh((radius(x, y, z) - r0) / 2.0);
+    return ColourCell{(1 + phi) / 2, (1 - phi) / 2, 0, 0, 0};
+  });
+  const auto m0 = cg.masses();
+  for (int t = 0; t < 1500; ++t) cg.step();
+  const auto m1 = cg.masses();
+  // The radius where phi = 0: a straight line fitted to phi(r) over the interface cells.
+  double sr = 0, sp = 0, srr = 0, srp = 0, k = 0, p_in = 0, n_in = 0, p_out = 0, n_out = 0;
+  for (int z = 0; z < n; ++z)
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x) {
+        const double r = radius(x, y, z), phi = cg.phi(x, y, z);
+        const ColourCell cell = cg.cell(x, y, z);
+        const double p = L::cs2 * (cell.rho_r + cell.rho_b);
+        if (std::abs(phi) < 0.5) sr += r, sp += phi, srr += r * r, srp += r * phi, ++k;
+        if (r < r0 - 4) p_in += p, ++n_in;
+        if (r > r0 + 5) p_out += p, ++n_out;
+      }
+  const double slope = (k * srp - sr * sp) / (k * srr - sr * sr), intercept = (sp - slope * sr) / k;
+  const double R = -intercept / slope;
+  return {R, p_in / n_in - p_out / n_out, 2 * sigma / R, cg.max_speed(), {m1[0] / m0[0] - 1, m1[1] / m0[1] - 1}};
+}
+
+TEST(ColourGradient, StaticDropletFollowsTheLaplaceLaw) {
+  const double sigma = 5e-3;
+  for (double r0 : {10.0, 13.0, 16.0}) {
+    const Droplet d = static_droplet(r0, sigma);
+    const double err = d.dp / d.laplace - 1;
+    std::printf(
+        "droplet r = %.3f: dp %.5e, 2 sigma / r %.5e, error %+.2f %%, spurious velocity %.2e, mass drift R "
+        "%.1e B %.1e\n",
+        d.radius, d.dp, d.laplace, 100 * err, d.spurious, d.drift[0], d.drift[1]);
+    EXPECT_LT(std::abs(err), 0.03) << "r0 " << r0;
+    EXPECT_LT(d.spurious, 1e-4);
+    EXPECT_LT(std::abs(d.drift[0]), 1e-10);
+    EXPECT_LT(std::abs(d.drift[1]), 1e-10);
+  }
+}
+
+}  // namespace
+}  // namespace lbm
