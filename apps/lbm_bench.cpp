@@ -3,6 +3,9 @@
 //
 //   lbm_bench [--json FILE] [--size N] [--threads N] [--precision float|double|both] [--model NAME]
 //
+// Models: trt and trt_mu_i (the single-phase kernels), drum and drum_ref (the free-surface drum of
+// the default case, optimised and reference kernel), colour_gradient (the two-phase model).
+//
 // MLUPS counts every cell of the box; bytes_per_cell is the minimum memory traffic of one cell update
 // of that variant (the STREAM convention: what the kernel must read and write, no write-allocate), and
 // roofline_fraction = MLUPS x bytes_per_cell / triad bandwidth. Each figure is the best of --repeat
@@ -13,6 +16,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <limits>
 #include <random>
@@ -25,6 +29,7 @@
 #include "lbm/rheology/mu_i.hpp"
 #include "lbm/rheology/newtonian.hpp"
 #include "lbm/scene/scene.hpp"
+#include "lbm/solver/colour_gradient_solver.hpp"
 #include "lbm/solver/lattice_solver.hpp"
 
 namespace {
@@ -135,6 +140,35 @@ Result bench_drum(int nx, int nz, int repeat, bool reference = false) {
   return res;
 }
 
+/// The colour-gradient model (solver/colour_gradient_solver.hpp, the reference form) on a periodic
+/// box holding an R droplet of a quarter of the box across in B, with interfacial tension.
+template <class T>
+Result bench_colour_gradient(int nx, int ny, int nz, int repeat) {
+  lbm::ColourGradientSetup s;
+  s.grid = {nx, ny, nz};
+  s.sigma = 1e-3;
+  s.nu_b = 0.1, s.nu_r = 0.01;
+  lbm::ColourGradientSolver<T> solver(s);
+  const double cx = nx / 2.0, cy = ny / 2.0, cz = nz / 2.0, r0 = std::min({nx, ny, nz}) / 4.0;
+  solver.initialise([&](int x, int y, int z) {
+    const double r = std::sqrt((x - cx) * (x - cx) + (y - cy) * (y - cy) + (z - cz) * (z - cz));
+    const double phi = -std::tanh((r - r0) / 2.0);
+    return lbm::ColourCell{(1 + phi) / 2, (1 - phi) / 2, 0, 0, 0};
+  });
+  const long cells = long(nx) * ny * nz, steps = std::max(2L, steps_for(cells) / 8);
+  const double best = best_time(solver, steps, repeat);
+  Result res;
+  res.name = "colour_gradient";
+  res.precision = sizeof(T) == 8 ? "double" : "float";
+  res.cells = cells;
+  res.step_s = best / double(steps);
+  res.mlups = res.mflups = double(cells) / res.step_s / 1e6;
+  // Two colour sets, each read and written by the collision (in place) and by the pull stream
+  // (read A, write B); the flag; phi, grad phi, n and u written once and read once each.
+  res.bytes_per_cell = 4 * 2 * 19 * int(sizeof(T)) + 1 + 2 * 10 * int(sizeof(T));
+  return res;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -150,8 +184,9 @@ int main(int argc, char** argv) {
   app.add_option("--precision", precision, "float, double or both")
       ->check(CLI::IsMember({"float", "double", "both"}))
       ->capture_default_str();
-  app.add_option("--model", model, "trt, trt_mu_i, drum, drum_ref (the drum with the reference kernel) or all")
-      ->check(CLI::IsMember({"trt", "trt_mu_i", "drum", "drum_ref", "all"}))
+  app.add_option("--model", model,
+                 "trt, trt_mu_i, drum, drum_ref (the drum with the reference kernel), colour_gradient or all")
+      ->check(CLI::IsMember({"trt", "trt_mu_i", "drum", "drum_ref", "colour_gradient", "all"}))
       ->capture_default_str();
   app.add_option("--repeat", repeat, "timed repetitions (the best counts)")
       ->check(CLI::Range(1, 100))
@@ -194,12 +229,15 @@ int main(int argc, char** argv) {
         results.push_back(d);
       }
     }
+    if (model == "all" || model == "colour_gradient")
+      results.push_back(dbl ? bench_colour_gradient<double>(size, size, length, repeat)
+                            : bench_colour_gradient<float>(size, size, length, repeat));
   }
-  fmt::print("{:<10} {:<7} {:>9} {:>8} {:>8} {:>10} {:>7} {:>7} {:>9} {:>7}\n", "kernel", "prec", "cells", "MLUPS",
+  fmt::print("{:<15} {:<7} {:>9} {:>8} {:>8} {:>10} {:>7} {:>7} {:>9} {:>7}\n", "kernel", "prec", "cells", "MLUPS",
              "MFLUPS", "ms/step", "B/cell", "GB/s", "roofline", "budget");
   for (Result& r : results) {
     r.roofline = r.mflups * 1e6 * r.bytes_per_cell / (triad * 1e9);
-    fmt::print("{:<10} {:<7} {:>9} {:>8.1f} {:>8.1f} {:>10.3f} {:>7} {:>7.1f} {:>9.2f} {:>7}\n", r.name, r.precision,
+    fmt::print("{:<15} {:<7} {:>9} {:>8.1f} {:>8.1f} {:>10.3f} {:>7} {:>7.1f} {:>9.2f} {:>7}\n", r.name, r.precision,
                r.cells, r.mlups, r.mflups, 1e3 * r.step_s, r.bytes_per_cell, r.mflups * r.bytes_per_cell / 1e3,
                r.roofline, r.budget >= 0 ? fmt::format("{:.2f}", r.budget) : "-");
   }

@@ -120,6 +120,10 @@ class ColourGradientSolver {
     ++steps_;
   }
 
+  void run(long steps) {
+    for (long k = 0; k < steps; ++k) step();
+  }
+
   long steps() const { return steps_; }
 
   ColourCell cell(int x, int y, int z) const {

@@ -54,6 +54,23 @@ class Bench(unittest.TestCase):
         self.assertAlmostEqual(k["drum"]["drum_budget_fraction"],
                                k["drum"]["step_s"] / (0.5 * k["trt_mu_i"]["step_s"]), delta=1e-3)
 
+    def test_colour_gradient_model(self):
+        """--model colour_gradient: the two-phase model on the same periodic box, both precisions."""
+        with tempfile.TemporaryDirectory() as tmp:
+            out = os.path.join(tmp, "bench.json")
+            r = subprocess.run([EXE, "--size", "12", "--repeat", "1", "--triad-mib", "4", "--threads", "1",
+                                "--model", "colour_gradient", "--json", out], capture_output=True, text=True)
+            self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+            with open(out) as f:
+                j = json.load(f)
+        self.assertEqual({(k["name"], k["precision"]) for k in j["kernels"]},
+                         {("colour_gradient", p) for p in ("double", "float")})
+        for k in j["kernels"]:
+            self.assertEqual(k["cells"], 12 ** 3)
+            self.assertGreater(k["mlups"], 0)
+            size = 8 if k["precision"] == "double" else 4
+            self.assertEqual(k["bytes_per_cell"], 4 * 2 * 19 * size + 1 + 20 * size)
+
     def test_bad_option_is_refused(self):
         r = subprocess.run([EXE, "--precision", "half"], capture_output=True, text=True)
         self.assertEqual(r.returncode, 2)
