@@ -62,80 +62,72 @@ if(NOT LBM_SANITIZE)
   endforeach()
 endif()
 
+# script_list(SCRIPT VAR): the test names SCRIPT prints with `list` (one per line) into VAR, re-run
+# when FILE (the script's table) changes.
+function(script_list script file var)
+  execute_process(COMMAND /usr/bin/python3 ${script} list OUTPUT_VARIABLE names OUTPUT_STRIP_TRAILING_WHITESPACE
+                  RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "${script} list failed (needs /usr/bin/python3 >= 3.11)")
+  endif()
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${file})
+  string(REPLACE "\n" ";" names "${names}")
+  set(${var} "${names}" PARENT_SCOPE)
+endfunction()
+
+# script_test(NAME LABEL TIMEOUT script args...): a Python test script run on /usr/bin/python3 with
+# lbm_drum's path, one OpenMP thread and no bytecode written; further properties by the caller.
+function(script_test name label timeout)
+  add_test(NAME ${name} COMMAND /usr/bin/python3 ${ARGN})
+  set_tests_properties(${name} PROPERTIES LABELS "${label}" TIMEOUT ${timeout}
+    ENVIRONMENT "LBM_DRUM=$<TARGET_FILE:lbm_drum>;OMP_NUM_THREADS=1;PYTHONDONTWRITEBYTECODE=1")
+endfunction()
+
 # The stability suite (tests/stability, docs/stability.md): every case of cases/stability in double
 # and float, each run and checked against cases/stability/expectations.toml. `ctest -L stability`
 # runs it alone; `make stability` also writes the table of docs/stability.md.
 if(NOT LBM_SANITIZE)
-  execute_process(COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/stability/stability_suite.py list
-                  OUTPUT_VARIABLE LBM_STABILITY_CASES OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE rc)
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "tests/stability/stability_suite.py list failed (needs /usr/bin/python3 >= 3.11)")
-  endif()
-  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cases/stability/expectations.toml)
-  string(REPLACE "\n" ";" LBM_STABILITY_CASES "${LBM_STABILITY_CASES}")
+  set(suite ${CMAKE_CURRENT_SOURCE_DIR}/stability/stability_suite.py)
+  script_list(${suite} ${PROJECT_SOURCE_DIR}/cases/stability/expectations.toml LBM_STABILITY_CASES)
   foreach(case ${LBM_STABILITY_CASES})
     foreach(precision double float)
-      add_test(NAME Stability.${case}.${precision}
-               COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/stability/stability_suite.py run ${case} ${precision}
-                       --work ${CMAKE_BINARY_DIR}/stability)
+      script_test(Stability.${case}.${precision} stability 600 ${suite} run ${case} ${precision}
+                  --work ${CMAKE_BINARY_DIR}/stability)
       # The long run first (COST), so that -j2 does not leave it alone at the end.
       if(case STREQUAL "long_run")
-        set(cost 100)
-      else()
-        set(cost 1)
+        set_tests_properties(Stability.${case}.${precision} PROPERTIES COST 100)
       endif()
-      set_tests_properties(Stability.${case}.${precision} PROPERTIES LABELS "stability" TIMEOUT 600 COST ${cost}
-        ENVIRONMENT "LBM_DRUM=$<TARGET_FILE:lbm_drum>;OMP_NUM_THREADS=1;PYTHONDONTWRITEBYTECODE=1")
     endforeach()
   endforeach()
   # The ensemble tool (tests/stability/ensemble.py, docs/stability.md finding 8) on one robust case:
   # its six perturbed runs must all end, in the cascading regime.
-  add_test(NAME Stability.ensemble_tool
-           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/stability/ensemble.py tool_check --cases tau_min_0.501
-                   --jobs 1 --work ${CMAKE_BINARY_DIR}/stability/ensemble)
-  set_tests_properties(Stability.ensemble_tool PROPERTIES LABELS "stability" TIMEOUT 600
-    PASS_REGULAR_EXPRESSION "in all: 6 runs, 0 blew up \\(caught\\), 6 ended in the expected regime"
-    ENVIRONMENT "LBM_DRUM=$<TARGET_FILE:lbm_drum>;OMP_NUM_THREADS=1;PYTHONDONTWRITEBYTECODE=1")
+  script_test(Stability.ensemble_tool stability 600 ${CMAKE_CURRENT_SOURCE_DIR}/stability/ensemble.py tool_check
+              --cases tau_min_0.501 --jobs 1 --work ${CMAKE_BINARY_DIR}/stability/ensemble)
+  set_tests_properties(Stability.ensemble_tool PROPERTIES
+    PASS_REGULAR_EXPRESSION "in all: 6 runs, 0 blew up \\(caught\\), 6 ended in the expected regime")
 endif()
 
-# The bad-input corpus (tests/bad_cases/, docs/reliability.md): every entry of expected.toml runs
-# lbm_drum and checks the exit status, the message and that nothing was written.
+# Reliability (docs/reliability.md), label `reliability`:
+# - the bad-input corpus (tests/bad_cases/): every entry of expected.toml runs lbm_drum and checks
+#   the exit status, the message and that nothing was written;
+# - a full disk and a read-only output directory (reliability/disk_full.py): a small tmpfs, mounted
+#   as root or in a user namespace; skipped (77) where neither is allowed;
+# - lbm_drum as a process (reliability/interrupt.py): SIGINT and SIGTERM between two outputs,
+#   restarted bit for bit, in both precisions; edited checkpoints refused.
 if(NOT LBM_SANITIZE)
-  execute_process(COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/reliability/bad_cases.py list
-                  OUTPUT_VARIABLE LBM_BAD_CASES OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE rc)
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "tests/reliability/bad_cases.py list failed (needs /usr/bin/python3 >= 3.11)")
-  endif()
-  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bad_cases/expected.toml)
-  string(REPLACE "\n" ";" LBM_BAD_CASES "${LBM_BAD_CASES}")
+  set(dir ${CMAKE_CURRENT_SOURCE_DIR}/reliability)
+  script_list(${dir}/bad_cases.py ${CMAKE_CURRENT_SOURCE_DIR}/bad_cases/expected.toml LBM_BAD_CASES)
   foreach(name ${LBM_BAD_CASES})
-    add_test(NAME BadCase.${name} COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/reliability/bad_cases.py run ${name})
-    set_tests_properties(BadCase.${name} PROPERTIES LABELS "reliability" TIMEOUT 120
-      ENVIRONMENT "LBM_DRUM=$<TARGET_FILE:lbm_drum>;OMP_NUM_THREADS=1;PYTHONDONTWRITEBYTECODE=1")
+    script_test(BadCase.${name} reliability 120 ${dir}/bad_cases.py run ${name})
   endforeach()
-endif()
-# A full disk and a read-only output directory (tests/reliability/disk_full.py): a small tmpfs,
-# mounted as root or in a user namespace; skipped (77) where neither is allowed.
-if(NOT LBM_SANITIZE)
   foreach(what full readonly)
-    add_test(NAME Reliability.disk_${what} COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/reliability/disk_full.py ${what})
-    set_tests_properties(Reliability.disk_${what} PROPERTIES LABELS "reliability" TIMEOUT 300 SKIP_RETURN_CODE 77
-      ENVIRONMENT "LBM_DRUM=$<TARGET_FILE:lbm_drum>;OMP_NUM_THREADS=1;PYTHONDONTWRITEBYTECODE=1")
+    script_test(Reliability.disk_${what} reliability 300 ${dir}/disk_full.py ${what})
+    set_tests_properties(Reliability.disk_${what} PROPERTIES SKIP_RETURN_CODE 77)
   endforeach()
-endif()
-# lbm_drum as a process (tests/reliability/interrupt.py): SIGINT and SIGTERM between two outputs,
-# restarted bit for bit, in both precisions; edited checkpoints refused.
-if(NOT LBM_SANITIZE)
   foreach(sig SIGINT SIGTERM)
     foreach(precision double float)
-      add_test(NAME Reliability.${sig}.${precision}
-               COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/reliability/interrupt.py signal ${sig} ${precision})
-      set_tests_properties(Reliability.${sig}.${precision} PROPERTIES LABELS "reliability" TIMEOUT 300
-        ENVIRONMENT "LBM_DRUM=$<TARGET_FILE:lbm_drum>;OMP_NUM_THREADS=1;PYTHONDONTWRITEBYTECODE=1")
+      script_test(Reliability.${sig}.${precision} reliability 300 ${dir}/interrupt.py signal ${sig} ${precision})
     endforeach()
   endforeach()
-  add_test(NAME Reliability.incompatible_checkpoint
-           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/reliability/interrupt.py incompatible)
-  set_tests_properties(Reliability.incompatible_checkpoint PROPERTIES LABELS "reliability" TIMEOUT 300
-    ENVIRONMENT "LBM_DRUM=$<TARGET_FILE:lbm_drum>;OMP_NUM_THREADS=1;PYTHONDONTWRITEBYTECODE=1")
+  script_test(Reliability.incompatible_checkpoint reliability 300 ${dir}/interrupt.py incompatible)
 endif()
