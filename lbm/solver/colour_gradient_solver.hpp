@@ -213,12 +213,15 @@ class ColourGradientSolver {
     const TRT trt{setup_.magic};
     for_each_fluid_cell([&](int x, index_t n, const RowNeighbours& row) {
       const std::size_t k = std::size_t(n);
-      T f[L::Q], rr = 0, rb = 0, jx = 0, jy = 0, jz = 0;
+      // The colour masses are summed in double (see the end of the cell).
+      T f[L::Q], jx = 0, jy = 0, jz = 0;
+      double mass_r = 0, mass_b = 0;
       for (int i = 0; i < L::Q; ++i) {
         const T ri = r_(n, i), bi = b_(n, i);
-        f[i] = ri + bi, rr += ri, rb += bi;
+        f[i] = ri + bi, mass_r += ri, mass_b += bi;
         jx += T(L::c[i][0]) * f[i], jy += T(L::c[i][1]) * f[i], jz += T(L::c[i][2]) * f[i];
       }
+      const T rr = T(mass_r), rb = T(mass_b);
       const T rho = rr + rb;
       const std::array<T, 3> grad{grad_[0][k], grad_[1][k], grad_[2][k]};
       std::array<T, 3> force{T(setup_.force_density[0]) + rho * T(setup_.gravity[0]),
@@ -261,6 +264,12 @@ class ColourGradientSolver {
       }
       T rc[L::Q], bc[L::Q];
       colour::recolour(f, rr, rb, grad, beta, rc, bc);
+      // Each colour's mass is kept to one rounding of the rest population, not only to the
+      // round-off of the collision and the recolouring (a bias that reached 2e-5 in float over
+      // 1500 steps): the rest populations take what the moving ones do not hold.
+      double moving_r = 0, moving_b = 0;
+      for (int i = 1; i < L::Q; ++i) moving_r += rc[i], moving_b += bc[i];
+      rc[0] = T(mass_r - moving_r), bc[0] = T(mass_b - moving_b);
       for (int i = 0; i < L::Q; ++i) r_(n, i) = rc[i], b_(n, i) = bc[i];
     });
   }

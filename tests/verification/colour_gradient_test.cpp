@@ -1,8 +1,9 @@
 // The colour-gradient two-phase model (solver/colour_gradient_solver.hpp) against exact solutions:
 // layered Poiseuille and Couette flow at viscosity ratios 10 and 100 (the piecewise profile), and
 // a static droplet (the Laplace law for three radii, the spurious currents); each colour's mass
-// kept to round-off; the recolouring and the harmonic viscosity as units. Density ratio 1 only:
-// the model has no density ratio yet.
+// kept to round-off (1e-10 in double; in float 1e-6 over 1500 steps, 1e-5 over 500 000); the
+// recolouring and the harmonic viscosity as units. Density ratio 1 only: the model has no density
+// ratio yet.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -59,8 +60,9 @@ struct ChannelResult {
 
 /// H cells between half-way walls at s = 0 and s = H (s = y - 1/2); fluid B below the middle, R
 /// (viscosity ratio `ratio` lower) above. Run until the profile changes by less than 1e-8 of its
-/// largest value over 2000 steps; errors relative to the largest exact speed: l2, and the largest
+/// largest value over 2000 steps (1e-5 in float); errors relative to the largest exact speed: l2, and the largest
 /// in the bulk (|phi| > 0.99) and over all cells.
+template <Real T>
 ChannelResult layered_channel(int H, double ratio, bool couette) {
   ColourGradientSetup s;
   s.grid = {1, H + 2, 1};
@@ -71,7 +73,7 @@ ChannelResult layered_channel(int H, double ratio, bool couette) {
   s.walls.push_back(plane_wall(Vec3(0, 0.5, 0), Vec3(0, 1, 0)));
   s.walls.push_back(
       plane_wall(Vec3(0, H + 0.5, 0), Vec3(0, -1, 0), [&](const Vec3&) { return Vec3(couette ? U : 0.0, 0, 0); }));
-  ColourGradientSolver<double> cg(s);
+  ColourGradientSolver<T> cg(s);
   const double a = H / 2.0;
   cg.initialise([&](int, int y, int) {
     const double phi = std::tanh((y - 0.5 - a) / 2.0);
@@ -89,7 +91,7 @@ ChannelResult layered_channel(int H, double ratio, bool couette) {
       top = std::max(top, std::abs(u));
       prev[std::size_t(y)] = u;
     }
-    if (change < 1e-8 * top) break;
+    if (change < (sizeof(T) == 8 ? 1e-8 : 1e-5) * top) break;
     if (steps > 2000000) {
       ADD_FAILURE() << "no steady state after " << steps << " steps";
       break;
@@ -106,21 +108,28 @@ ChannelResult layered_channel(int H, double ratio, bool couette) {
   return {std::sqrt(e2 / n2), bulk / umax, all / umax, {m1[0] / m0[0] - 1, m1[1] / m0[1] - 1}};
 }
 
+template <Real T = double>
 void expect_layered(bool couette, double ratio) {
-  const ChannelResult r = layered_channel(128, ratio, couette);
+  const ChannelResult r = layered_channel<T>(128, ratio, couette);
   std::printf(
-      "layered %s, viscosity ratio %g, 128 cells: l2 error %.3e, bulk max %.3e, max %.3e (in the "
+      "%s: layered %s, viscosity ratio %g, 128 cells: l2 error %.3e, bulk max %.3e, max %.3e (in the "
       "interface); mass drift R %.1e B %.1e\n",
-      couette ? "Couette" : "Poiseuille", ratio, r.l2, r.bulk_max, r.interface_max, r.drift[0], r.drift[1]);
+      precision_name<T>(), couette ? "Couette" : "Poiseuille", ratio, r.l2, r.bulk_max, r.interface_max, r.drift[0],
+      r.drift[1]);
   EXPECT_LT(r.l2, 0.01);
   EXPECT_LT(r.bulk_max, 0.01);
   // The diffuse interface (4-5 cells) smooths the kink: the largest error sits there.
   EXPECT_LT(r.interface_max, 0.03);
-  EXPECT_LT(std::abs(r.drift[0]), 1e-10);
-  EXPECT_LT(std::abs(r.drift[1]), 1e-10);
+  // Float: the colour sets are stored unshifted, so each step leaves one rounding (about 1e-8) in
+  // every cell's rest populations; over the half a million steps to the steady state that random
+  // walk reaches about 2e-6.
+  const double drift = sizeof(T) == 8 ? 1e-10 : 1e-5;
+  EXPECT_LT(std::abs(r.drift[0]), drift);
+  EXPECT_LT(std::abs(r.drift[1]), drift);
 }
 
 TEST(ColourGradient, LayeredPoiseuilleViscosityRatio10) { expect_layered(false, 10); }
+TEST(ColourGradient, LayeredPoiseuilleViscosityRatio10Float) { expect_layered<float>(false, 10); }
 TEST(ColourGradient, LayeredPoiseuilleViscosityRatio100) { expect_layered(false, 100); }
 TEST(ColourGradient, LayeredCouetteViscosityRatio10) { expect_layered(true, 10); }
 TEST(ColourGradient, LayeredCouetteViscosityRatio100) { expect_layered(true, 100); }
@@ -131,12 +140,13 @@ struct Droplet {
   std::array<double, 2> drift;
 };
 
+template <Real T>
 Droplet static_droplet(double r0, double sigma) {
   const int n = int(2 * r0) + 12;
   ColourGradientSetup s;
   s.grid = {n, n, n};
   s.sigma = sigma;
-  ColourGradientSolver<double> cg(s);
+  ColourGradientSolver<T> cg(s);
   const double c = (n - 1) / 2.0;
   auto radius = [c](int x, int y, int z) {
     return std::sqrt((x - c) * (x - c) + (y - c) * (y - c) + (z - c) * (z - c));
@@ -165,21 +175,25 @@ Droplet static_droplet(double r0, double sigma) {
   return {R, p_in / n_in - p_out / n_out, 2 * sigma / R, cg.max_speed(), {m1[0] / m0[0] - 1, m1[1] / m0[1] - 1}};
 }
 
-TEST(ColourGradient, StaticDropletFollowsTheLaplaceLaw) {
-  const double sigma = 5e-3;
-  for (double r0 : {10.0, 13.0, 16.0}) {
-    const Droplet d = static_droplet(r0, sigma);
+template <Real T>
+void expect_laplace(std::initializer_list<double> radii) {
+  const double sigma = 5e-3, drift = sizeof(T) == 8 ? 1e-10 : 1e-6;
+  for (double r0 : radii) {
+    const Droplet d = static_droplet<T>(r0, sigma);
     const double err = d.dp / d.laplace - 1;
     std::printf(
-        "droplet r = %.3f: dp %.5e, 2 sigma / r %.5e, error %+.2f %%, spurious velocity %.2e, mass drift R "
-        "%.1e B %.1e\n",
-        d.radius, d.dp, d.laplace, 100 * err, d.spurious, d.drift[0], d.drift[1]);
+        "%s: droplet r = %.3f: dp %.5e, 2 sigma / r %.5e, error %+.2f %%, spurious velocity %.2e, mass drift "
+        "R %.1e B %.1e\n",
+        precision_name<T>(), d.radius, d.dp, d.laplace, 100 * err, d.spurious, d.drift[0], d.drift[1]);
     EXPECT_LT(std::abs(err), 0.03) << "r0 " << r0;
     EXPECT_LT(d.spurious, 1e-4);
-    EXPECT_LT(std::abs(d.drift[0]), 1e-10);
-    EXPECT_LT(std::abs(d.drift[1]), 1e-10);
+    EXPECT_LT(std::abs(d.drift[0]), drift);
+    EXPECT_LT(std::abs(d.drift[1]), drift);
   }
 }
+
+TEST(ColourGradient, StaticDropletFollowsTheLaplaceLaw) { expect_laplace<double>({10.0, 13.0, 16.0}); }
+TEST(ColourGradient, StaticDropletFollowsTheLaplaceLawFloat) { expect_laplace<float>({10.0}); }
 
 }  // namespace
 }  // namespace lbm
