@@ -254,7 +254,7 @@ int main(int argc, char** argv) {
     }
     s += "]}\n";
     try {
-      lbm::write_text_atomic(json, s);
+      lbm::write_file_atomic(json, s);
     } catch (const lbm::Error& e) {
       fmt::print(stderr, "lbm_bench: {}\n", e.what());
       return 1;

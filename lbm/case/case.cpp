@@ -166,10 +166,6 @@ std::string raw_of(const toml::node& v) {
   return s.str();
 }
 
-}  // namespace
-
-namespace {
-
 /// Reads a case file whole; nothing but its bytes (UTF-8 is checked by the TOML parser).
 std::string read_case_file(const std::string& file) {
   std::ifstream in(file, std::ios::binary);

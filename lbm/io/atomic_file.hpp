@@ -1,7 +1,7 @@
 /// \brief Every output file is written atomically: its bytes go to PATH.tmp, which is flushed to
 /// the disk (fsync) and then renamed over PATH. A crash, a kill or a full disk leaves the previous
-/// PATH intact and readable; on failure the temporary is removed and lbm::Error names the file and
-/// the system's reason (e.g. "No space left on device").
+/// PATH intact and readable; on failure the temporary is removed and a WriteError names the file
+/// and the system's reason (e.g. "No space left on device").
 #pragma once
 
 #include <filesystem>
@@ -20,9 +20,5 @@ class WriteError : public Error {
 };
 
 void write_file_atomic(const std::filesystem::path& path, std::string_view bytes);
-
-inline void write_text_atomic(const std::filesystem::path& path, const std::string& text) {
-  write_file_atomic(path, text);
-}
 
 }  // namespace lbm

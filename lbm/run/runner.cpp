@@ -122,9 +122,9 @@ class SceneRun {
     }
     fs::create_directories(opt_.out / "vtk");
     fs::create_directories(opt_.out / "checkpoint");
-    write_text_atomic(opt_.out / "case.resolved.toml", case_.resolved_toml(sc_.derived));
+    write_file_atomic(opt_.out / "case.resolved.toml", case_.resolved_toml(sc_.derived));
     io::write_vtp((opt_.out / "walls.vtp").string(), wall_mesh());
-    write_text_atomic(opt_.out / "run_info.toml",
+    write_file_atomic(opt_.out / "run_info.toml",
                       fmt::format("version = \"{}\"\ngit_hash = \"{}\"\nthreads = {}\nprecision = \"{}\"\n"
                                   "command_line = \"{}\"\nrestarted_from = \"{}\"\n",
                                   LBM_VERSION, LBM_GIT_HASH, omp_get_max_threads(), sizeof(T) == 4 ? "float" : "double",
@@ -400,7 +400,7 @@ class SceneRun {
     while (std::getline(in, line))
       if (std::count(line.begin(), line.end(), ',') == columns && std::stol(line.substr(0, line.find(','))) <= step)
         text += line + "\n";
-    write_text_atomic(path, text);
+    write_file_atomic(path, text);
   }
 
   int interrupt() {
@@ -774,17 +774,17 @@ class SceneRun {
     json += fmt::format(
         "  \"lattice\": {{\"dx_m\": {}, \"dt_s\": {}, \"tau_min\": {}, \"tau_max\": {}, \"mach_max\": {}}}\n}}\n",
         jnum(u_.dx), jnum(u_.dt), jnum(d.tau_min), jnum(d.tau_max), jnum(mach_max_));
-    write_text_atomic(opt_.out / "summary.json", json);
+    write_file_atomic(opt_.out / "summary.json", json);
     if (box) {
       const auto h = column_heights(s_);
       std::string prof = "x_m,height_m\n";
       for (int x = 1; x < s_.grid().nx - 1; ++x)
         if (x > sc_.back_wall_x)
           prof += fmt::format("{:.6e},{:.6e}\n", (x - sc_.back_wall_x) * u_.dx, h[std::size_t(x)] * u_.dx);
-      write_text_atomic(opt_.out / "deposit_profile.csv", prof);
+      write_file_atomic(opt_.out / "deposit_profile.csv", prof);
       std::string fr = "time_s,front_m\n";
       for (const auto& [t, x] : front_history_) fr += fmt::format("{:.6e},{:.6e}\n", t, x);
-      write_text_atomic(opt_.out / "front.csv", fr);
+      write_file_atomic(opt_.out / "front.csv", fr);
     }
   }
 
