@@ -167,6 +167,17 @@ Scene build_scene(const Case& c) {
       c.refuse(tau_case ? "numerics.tau_max" : "material.nu_max",
                fmt::format("tau_max = {:.4g} is not above tau_min = {}", d.tau_max, d.tau_min),
                "a larger nu_max or tau_max");
+    // The bound may cap only the quasi-static bed, never the flowing layer: mu(I) at I = I0 under
+    // the bed's depth, nu = mu(I0) d sqrt(phi g H_p) / (phi I0), must lie below it.
+    const double phi = c.real("material.phi"), I0 = c.real("material.I0");
+    const double nu_flow = 0.5 * (mu_s + mu_m) * c.real("material.d") * std::sqrt(phi * g * H_p) / (phi * I0);
+    if (c.real("material.nu_max") < nu_flow)
+      c.refuse("material.nu_max",
+               fmt::format("below the viscosity the flow needs: mu(I) gives {:.3g} m2/s in a layer flowing at "
+                           "I = I0 = {} under the bed's depth {:.3g} m, so the bound would cap the flowing layer "
+                           "itself and not only the quasi-static bed",
+                           nu_flow, I0, H_p),
+               fmt::format("a number >= {:.3g} m2/s (the default 500 caps only the bed)", nu_flow));
     d.nu_min_lat = (d.tau_min - 0.5) / 3, d.nu_max_lat = (d.tau_max - 0.5) / 3;
     const double nu_eff = u.viscosity_to_si(d.nu_max_lat);
     s.creep_rate_over_omega = mu_s * g * H_p / nu_eff * T_creep;
