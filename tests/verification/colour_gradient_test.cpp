@@ -192,7 +192,10 @@ void expect_laplace(std::initializer_list<double> radii) {
   }
 }
 
-TEST(ColourGradient, StaticDropletFollowsTheLaplaceLaw) { expect_laplace<double>({10.0, 13.0, 16.0}); }
+// One test per radius, so that ctest -j runs them side by side.
+TEST(ColourGradient, StaticDropletFollowsTheLaplaceLawRadius10) { expect_laplace<double>({10.0}); }
+TEST(ColourGradient, StaticDropletFollowsTheLaplaceLawRadius13) { expect_laplace<double>({13.0}); }
+TEST(ColourGradient, StaticDropletFollowsTheLaplaceLawRadius16) { expect_laplace<double>({16.0}); }
 TEST(ColourGradient, StaticDropletFollowsTheLaplaceLawFloat) { expect_laplace<float>({10.0}); }
 
 }  // namespace
