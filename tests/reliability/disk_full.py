@@ -22,8 +22,9 @@ import tempfile
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
-import h5py
 import numpy as np
+
+from outputs import arrays, check, newest
 
 DRUM = os.environ.get("LBM_DRUM", "lbm_drum")
 CASE = ["--set", "numerics.cells_across=32", "--set", "run.end_time=3", "--set", "run.output_interval=0.1",
@@ -48,21 +49,8 @@ def size(path):
     return sum(p.stat().st_size for p in path.rglob("*") if p.is_file())
 
 
-def arrays(checkpoint):
-    out = {}
-    with h5py.File(checkpoint, "r") as f:
-        assert f.attrs["magic"] in ("lbm_drum checkpoint", b"lbm_drum checkpoint")
-        for group in f.values():
-            for name, data in group.items():
-                out[f"{group.name}/{name}"] = data[()]
-        out["step"] = f.attrs["step"]
-    return out
 
 
-def check(ok, what, problems):
-    print(("ok: " if ok else "FAILED: ") + what)
-    if not ok:
-        problems.append(what)
 
 
 def full(tmp, problems):
@@ -98,8 +86,8 @@ def full(tmp, problems):
         subprocess.run(["mount", "-o", f"remount,size={4 * size(whole)}", str(point)], check=True)
         r = lbm("--restart", str(kept[-1]))
         check(r.returncode == 0, "the restart with room ends", problems)
-        a = arrays(sorted((whole / "checkpoint").glob("*.h5"))[-1])
-        b = arrays(sorted((out / "checkpoint").glob("*.h5"))[-1])
+        a = arrays(newest(whole))
+        b = arrays(newest(out))
         same = a.keys() == b.keys() and all(np.array_equal(a[k], b[k]) for k in a)
         check(same, "its final fields equal the uninterrupted run's bit for bit", problems)
     finally:

@@ -26,29 +26,17 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from outputs import arrays, check, newest
+
 DRUM = os.environ.get("LBM_DRUM", "lbm_drum")
 CASE = ["--set", "numerics.cells_across=32", "--set", "run.end_time=1.0", "--set", "run.output_interval=0.1",
         "--set", "drum.spin_up=0.2", "--quiet"]
 
 
-def arrays(checkpoint):
-    out = {}
-    with h5py.File(checkpoint, "r") as f:
-        for group in f.values():
-            for name, data in group.items():
-                out[f"{group.name}/{name}"] = data[()]
-        out["step"] = f.attrs["step"]
-    return out
 
 
-def newest(out):
-    return sorted((out / "checkpoint").glob("*.h5"))[-1]
 
 
-def check(ok, what, problems):
-    print(("ok: " if ok else "FAILED: ") + what)
-    if not ok:
-        problems.append(what)
 
 
 def run(*args):
