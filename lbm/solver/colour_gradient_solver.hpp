@@ -88,7 +88,6 @@ class ColourGradientSolver {
 
   const Grid& grid() const { return setup_.grid; }
   const FlagField& flags() const { return flags_; }
-  const ColourGradientSetup& setup() const { return setup_; }
 
   /// Sets every fluid cell to the equilibrium of fn(x, y, z) = ColourCell.
   template <class Fn>
@@ -117,14 +116,11 @@ class ColourGradientSolver {
     gradients();
     collide_and_recolour();
     stream();
-    ++steps_;
   }
 
   void run(long steps) {
     for (long k = 0; k < steps; ++k) step();
   }
-
-  long steps() const { return steps_; }
 
   ColourCell cell(int x, int y, int z) const {
     const index_t n = grid().index(x, y, z);
@@ -307,7 +303,6 @@ class ColourGradientSolver {
   AlignedBuffer<T> phi_;
   std::array<AlignedBuffer<T>, 3> grad_, normal_, velocity_;
   std::vector<index_t> wet_walls_;
-  long steps_ = 0;
 };
 
 }  // namespace lbm

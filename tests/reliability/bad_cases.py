@@ -11,8 +11,9 @@ it) is byte for byte what it was before, and so is the case file.
 
 An entry:  [name]  file = "name.toml" (default; "" for none), args = [...] (after the file;
 {corpus} is tests/bad_cases, {scratch} the run's scratch directory), exit = 2,
-message = ["fragment", ...] ({file} is the case file's path, {corpus} as above), setup = "existing_output" (an --out
-that already holds a file). LBM_DRUM names the binary.
+message = ["fragment", ...] ({file} is the case file's path, {corpus} as above),
+setup = "existing_output" (an --out that already holds a file). Every message must start with
+"lbm_drum: ". LBM_DRUM names the binary.
 """
 import hashlib
 import os
@@ -31,7 +32,7 @@ def entries():
 
 
 def tree(root):
-    """Every file and directory under root with its size and content hash."""
+    """Every file (by its content hash) and directory under root."""
     out = {}
     for p in sorted(root.rglob("*")):
         rel = str(p.relative_to(root))
@@ -84,7 +85,7 @@ def run(name):
         fragment = fragment.replace("{file}", case).replace("{corpus}", str(CORPUS))
         if fragment not in r.stderr:
             problems.append(f"the message lacks {fragment!r}")
-    if entry.get("prefix", True) and not r.stderr.startswith("lbm_drum: "):
+    if not r.stderr.startswith("lbm_drum: "):
         problems.append("the message does not start with 'lbm_drum: '")
     if after != before:
         changed = sorted(set(after.items()) ^ set(before.items()))
