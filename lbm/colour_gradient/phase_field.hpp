@@ -1,15 +1,17 @@
 /// \brief The colour-gradient model's phase field and what is read from it: the order parameter
-/// phi = (rho_R - rho_B) / (rho_R + rho_B) (1 in the R fluid, -1 in the B fluid), its isotropic
-/// gradient, and the viscosity across the interface.
+/// of the normalised densities,
+///   phi = (rho_R / rho_R0 - rho_B / rho_B0) / (rho_R / rho_R0 + rho_B / rho_B0)
+/// (1 in the R fluid, -1 in the B fluid; rho_k0 the rest densities), its isotropic gradient, and
+/// the viscosity across the interface.
 ///
 /// The gradient is the second-order isotropic stencil of the lattice,
 ///   grad phi(x) = (1 / c_s^2) sum_i w_i c_i phi(x + c_i),
 /// whose error is isotropic to leading order (Liu, Valocchi & Kang, PRE 85, 046309, 2012).
-/// The viscosity is interpolated harmonically,
-///   1 / nu = (1 + phi) / (2 nu_R) + (1 - phi) / (2 nu_B),
+/// The dynamic viscosity is interpolated harmonically,
+///   1 / mu = (1 + phi) / (2 mu_R) + (1 - phi) / (2 mu_B),   mu_k = rho_k0 nu_k,
 /// which keeps the shear stress continuous across a layered interface where a linear
 /// interpolation overestimates the viscosity of the thin fluid (methods.md section 4; Zahid &
-/// Cunningham, Fluids 10 (2025) 128).
+/// Cunningham, Fluids 10 (2025) 128); the kinematic viscosity is mu over the density at phi.
 #pragma once
 
 #include <array>
@@ -20,15 +22,18 @@
 namespace lbm::colour {
 
 template <class T>
-LBM_INLINE T order_parameter(T rho_r, T rho_b) {
-  const T rho = rho_r + rho_b;
-  return rho > T(0) ? (rho_r - rho_b) / rho : T(0);
+LBM_INLINE T order_parameter(T rho_r, T rho_b, T rho_r0 = T(1), T rho_b0 = T(1)) {
+  const T r = rho_r / rho_r0, b = rho_b / rho_b0, s = r + b;
+  return s > T(0) ? (r - b) / s : T(0);
 }
 
-/// Kinematic viscosity at order parameter phi in [-1, 1].
+/// Kinematic viscosity at order parameter phi in [-1, 1]; with equal rest densities, the harmonic
+/// mean of nu_R and nu_B.
 template <class T>
-LBM_INLINE T harmonic_viscosity(T phi, T nu_r, T nu_b) {
-  return T(1) / ((T(1) + phi) / (T(2) * nu_r) + (T(1) - phi) / (T(2) * nu_b));
+LBM_INLINE T harmonic_viscosity(T phi, T nu_r, T nu_b, T rho_r0 = T(1), T rho_b0 = T(1)) {
+  const T a = T(0.5) * (T(1) + phi), b = T(1) - a;
+  const T mu = T(1) / (a / (rho_r0 * nu_r) + b / (rho_b0 * nu_b));
+  return mu / (a * rho_r0 + b * rho_b0);
 }
 
 /// (1 / c_s^2) sum_i w_i c_i s(x + c_i), with nb[i] the linear index of x + c_i and `at(n)` the

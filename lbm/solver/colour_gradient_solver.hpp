@@ -13,18 +13,27 @@
 ///      interpolation of nu_R and nu_B; recolouring into R_i, B_i (colour_gradient/recolouring.hpp)
 ///   4. both sets streamed (two lattices, pull); at every wall link the half-way bounce-back with
 ///      the moving-wall term, split between the colours by the cell's shares
-/// This is the readable reference form of the model: scalar, one OpenMP loop per sweep. Both
-/// fluids have the lattice density 1 at rest (density ratio 1); each colour's mass is kept to
-/// round-off.
+/// This is the readable reference form of the model: scalar, one OpenMP loop per sweep. Each
+/// colour's mass is kept to round-off.
+///
+/// Density ratio (colour_gradient/density_ratio.hpp): fluid k of rest density rho_k0 has its own
+/// rest fraction alpha_k in the equilibrium, so its sound speed c_k^2 = (1 - alpha_k) / 2 makes
+/// the pressure rho_k0 c_k^2 the same on both sides of a flat interface (Grunau, Chen & Eggert,
+/// Phys. Fluids A 5 (1993) 2557; Leclaire et al., PRE 85 (2012) 066701 for D3Q19). The error this
+/// leaves in the viscous stress where the density changes, nu (u grad rho + (u grad rho)^T) and a
+/// bulk term, is removed by a second-order source in the collision (Huang, Huang & Lu, Comput.
+/// Fluids 93 (2014) 164; Ba et al., PRE 94 (2016) 023310).
 #pragma once
 
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <type_traits>
 #include <vector>
 
 #include "lbm/boundary/link_list.hpp"
 #include "lbm/collision/collision_models.hpp"
+#include "lbm/colour_gradient/density_ratio.hpp"
 #include "lbm/colour_gradient/phase_field.hpp"
 #include "lbm/colour_gradient/recolouring.hpp"
 #include "lbm/colour_gradient/surface_tension.hpp"
@@ -43,6 +52,7 @@ struct ColourGradientSetup {
   Grid grid;
   Walls walls;                                ///< empty: a fully periodic box (walls are half-way: q is not used yet)
   double nu_r = 1.0 / 6.0, nu_b = 1.0 / 6.0;  ///< kinematic viscosities, lattice units
+  double rho_r = 1, rho_b = 1;                ///< rest densities of the pure fluids, lattice units
   double sigma = 0;                           ///< interfacial tension, lattice units
   double beta = 0.7;                          ///< recolouring strength (interface width)
   std::array<double, 3> force_density{0, 0, 0};  ///< uniform body force per volume
@@ -61,13 +71,23 @@ class ColourGradientSolver {
   using L = D3Q19;
 
   explicit ColourGradientSolver(const ColourGradientSetup& s)
-      : setup_(s), flags_(s.grid), r_(s.grid), b_(s.grid), r_next_(s.grid), b_next_(s.grid) {
+      : setup_(s),
+        density_(colour::DensityRatio::of(s.rho_r, s.rho_b)),
+        flags_(s.grid),
+        r_(s.grid),
+        b_(s.grid),
+        r_next_(s.grid),
+        b_next_(s.grid) {
     if (!(s.nu_r > 0) || !(s.nu_b > 0)) throw Error("colour gradient: the viscosities must be positive");
     if (!(s.beta > 0) || s.beta > 1) throw Error("colour gradient: beta must be in (0, 1]");
     flag_walls(s.walls, flags_);
     links_ = build_links(s.walls, flags_, WallScheme::kHalfWay);
     const std::size_t n = std::size_t(s.grid.size());
     phi_ = AlignedBuffer<T>(n, T(0));
+    rho_r_ = AlignedBuffer<T>(n, T(0));
+    rho_b_ = AlignedBuffer<T>(n, T(0));
+    if constexpr (kCarry) carry_r_ = AlignedBuffer<T>(n, T(0)), carry_b_ = AlignedBuffer<T>(n, T(0));
+    for (auto& v : grad_rho_) v = AlignedBuffer<T>(density_.matched() ? 0 : n, T(0));
     for (auto& v : grad_) v = AlignedBuffer<T>(n, T(0));
     for (auto& v : normal_) v = AlignedBuffer<T>(n, T(0));
     for (auto& v : velocity_) v = AlignedBuffer<T>(n, T(0));
@@ -88,6 +108,7 @@ class ColourGradientSolver {
 
   const Grid& grid() const { return setup_.grid; }
   const FlagField& flags() const { return flags_; }
+  const colour::DensityRatio& density() const { return density_; }
 
   /// Sets every fluid cell to the equilibrium of fn(x, y, z) = ColourCell.
   template <class Fn>
@@ -99,12 +120,16 @@ class ColourGradientSolver {
           const index_t n = g.index(x, y, z);
           const ColourCell c = flags_.is_wall(n) ? ColourCell{0, 0, 0, 0, 0} : fn(x, y, z);
           const double rho = c.rho_r + c.rho_b, usq = c.ux * c.ux + c.uy * c.uy + c.uz * c.uz;
+          // Each colour's own rest fraction: phi_0 = 1 - 2 c_k^2, phi_i = 3 w_i c_k^2.
           for (int i = 0; i < L::Q; ++i) {
             const double cu = L::c[i][0] * c.ux + L::c[i][1] * c.uy + L::c[i][2] * c.uz;
-            const double feq = L::w[i] * (1 + 3 * cu + 4.5 * cu * cu - 1.5 * usq);
-            r_(n, i) = T(c.rho_r * feq), b_(n, i) = T(c.rho_b * feq);
+            const double moving = L::w[i] * (3 * cu + 4.5 * cu * cu - 1.5 * usq);
+            const double rest_r = i == 0 ? 1 - 2 * density_.cs2_r : 3 * L::w[i] * density_.cs2_r;
+            const double rest_b = i == 0 ? 1 - 2 * density_.cs2_b : 3 * L::w[i] * density_.cs2_b;
+            r_(n, i) = T(c.rho_r * (rest_r + moving)), b_(n, i) = T(c.rho_b * (rest_b + moving));
           }
-          phi_[std::size_t(n)] = T(colour::order_parameter(c.rho_r, c.rho_b));
+          phi_[std::size_t(n)] = T(density_.phi(c.rho_r, c.rho_b));
+          rho_r_[std::size_t(n)] = T(c.rho_r), rho_b_[std::size_t(n)] = T(c.rho_b);
           if (rho > 0)
             velocity_[0][std::size_t(n)] = T(c.ux), velocity_[1][std::size_t(n)] = T(c.uy),
             velocity_[2][std::size_t(n)] = T(c.uz);
@@ -131,6 +156,11 @@ class ColourGradientSolver {
   }
   /// The order parameter of the last step (recomputed at the start of the next).
   double phi(int x, int y, int z) const { return phi_[std::size_t(grid().index(x, y, z))]; }
+  /// The pressure sum_k rho_k c_k^2 of the current populations.
+  double pressure(int x, int y, int z) const {
+    const ColourCell c = cell(x, y, z);
+    return density_.pressure(c.rho_r, c.rho_b);
+  }
 
   /// Total mass of each colour over the fluid cells.
   std::array<double, 2> masses() const {
@@ -138,6 +168,7 @@ class ColourGradientSolver {
     for (index_t n = 0; n < grid().size(); ++n) {
       if (flags_.is_wall(n)) continue;
       for (int i = 0; i < L::Q; ++i) mr += r_(n, i), mb += b_(n, i);
+      if constexpr (kCarry) mr += double(carry_r_[std::size_t(n)]), mb += double(carry_b_[std::size_t(n)]);
     }
     return {mr, mb};
   }
@@ -154,7 +185,11 @@ class ColourGradientSolver {
     return m;
   }
 
-  std::size_t field_bytes() const { return 4 * r_.bytes() + flags_.bytes() + 10 * phi_.bytes(); }
+  std::size_t field_bytes() const {
+    std::size_t extra = carry_r_.bytes() + carry_b_.bytes();
+    for (const auto& v : grad_rho_) extra += v.bytes();
+    return 4 * r_.bytes() + flags_.bytes() + 12 * phi_.bytes() + extra;
+  }
 
  private:
   /// fn(x, y, z, n, row) for every fluid cell, rows split across the threads.
@@ -177,20 +212,25 @@ class ColourGradientSolver {
     for_each_fluid_cell([&](int, index_t n, const RowNeighbours&) {
       T rr = 0, rb = 0;
       for (int i = 0; i < L::Q; ++i) rr += r_(n, i), rb += b_(n, i);
-      phi_[std::size_t(n)] = colour::order_parameter(rr, rb);
+      const std::size_t k = std::size_t(n);
+      phi_[k] = density_.phi(rr, rb), rho_r_[k] = rr, rho_b_[k] = rb;
     });
-    // A neutral wall: the weighted mean of the fluid neighbours' phi.
+    // A neutral wall: the weighted mean of the fluid neighbours' phi (and densities, for their
+    // gradients: no flux of either through the wall).
 #pragma omp parallel for schedule(static) if (g.size() > 4096)
     for (std::size_t k = 0; k < wet_walls_.size(); ++k) {
       const index_t n = wet_walls_[k];
       const auto [x, y, z] = g.coords(n);
-      T sum = 0, wsum = 0;
+      T sum = 0, sum_r = 0, sum_b = 0, wsum = 0;
       for (int i = 1; i < L::Q; ++i) {
         const index_t nb = g.neighbour(x, y, z, L::c[i][0], L::c[i][1], L::c[i][2]);
         if (flags_.is_wall(nb)) continue;
-        sum += T(L::w[i]) * phi_[std::size_t(nb)], wsum += T(L::w[i]);
+        const std::size_t m = std::size_t(nb);
+        sum += T(L::w[i]) * phi_[m], sum_r += T(L::w[i]) * rho_r_[m], sum_b += T(L::w[i]) * rho_b_[m];
+        wsum += T(L::w[i]);
       }
-      phi_[std::size_t(n)] = sum / wsum;
+      const std::size_t m = std::size_t(n);
+      phi_[m] = sum / wsum, rho_r_[m] = sum_r / wsum, rho_b_[m] = sum_b / wsum;
     }
   }
 
@@ -201,12 +241,18 @@ class ColourGradientSolver {
       const std::array<T, 3> d = colour::isotropic_gradient<T>(nb, [&](index_t m) { return phi_[std::size_t(m)]; });
       const std::array<T, 3> nn = colour::interface_normal(d);
       for (int a = 0; a < 3; ++a) grad_[a][std::size_t(n)] = d[a], normal_[a][std::size_t(n)] = nn[a];
+      if (!density_.matched()) {
+        const auto gr = colour::isotropic_gradient<T>(nb, [&](index_t m) { return rho_r_[std::size_t(m)]; });
+        const auto gb = colour::isotropic_gradient<T>(nb, [&](index_t m) { return rho_b_[std::size_t(m)]; });
+        for (int a = 0; a < 3; ++a) grad_rho_[a][std::size_t(n)] = gr[a], grad_rho_[3 + a][std::size_t(n)] = gb[a];
+      }
     });
   }
 
   void collide_and_recolour() {
     const T sigma = T(setup_.sigma), beta = T(setup_.beta), nu_r = T(setup_.nu_r), nu_b = T(setup_.nu_b);
     const TRT trt{setup_.magic};
+    const bool matched = density_.matched();
     for_each_fluid_cell([&](int x, index_t n, const RowNeighbours& row) {
       const std::size_t k = std::size_t(n);
       // The colour masses are summed in double (see the end of the cell).
@@ -217,15 +263,16 @@ class ColourGradientSolver {
         f[i] = ri + bi, mass_r += ri, mass_b += bi;
         jx += T(L::c[i][0]) * f[i], jy += T(L::c[i][1]) * f[i], jz += T(L::c[i][2]) * f[i];
       }
+      if constexpr (kCarry) mass_r += double(carry_r_[k]), mass_b += double(carry_b_[k]);
       const T rr = T(mass_r), rb = T(mass_b);
       const T rho = rr + rb;
       const std::array<T, 3> grad{grad_[0][k], grad_[1][k], grad_[2][k]};
       std::array<T, 3> force{T(setup_.force_density[0]) + rho * T(setup_.gravity[0]),
                              T(setup_.force_density[1]) + rho * T(setup_.gravity[1]),
                              T(setup_.force_density[2]) + rho * T(setup_.gravity[2])};
+      index_t nb[L::Q];
+      if (sigma != T(0) || !matched) row.of(x, nb);
       if (sigma != T(0)) {
-        index_t nb[L::Q];
-        row.of(x, nb);
         const T div_n = colour::isotropic_divergence<T>(nb, [&](index_t m) {
           const std::size_t j = std::size_t(m);
           return std::array<T, 3>{normal_[0][j], normal_[1][j], normal_[2][j]};
@@ -236,36 +283,65 @@ class ColourGradientSolver {
       const T ux = (jx + T(0.5) * force[0]) / rho, uy = (jy + T(0.5) * force[1]) / rho,
               uz = (jz + T(0.5) * force[2]) / rho;
       velocity_[0][k] = ux, velocity_[1][k] = uy, velocity_[2][k] = uz;
-      const T nu = colour::harmonic_viscosity(colour::order_parameter(rr, rb), nu_r, nu_b);
+      const T nu = density_.viscosity(density_.phi(rr, rb), nu_r, nu_b);
       const T tau = T(3) * nu + T(0.5);
       const T wp = T(1) / tau, wm = trt.omega_minus(tau);
       const T usq = ux * ux + uy * uy + uz * uz, uf = ux * force[0] + uy * force[1] + uz * force[2];
+      // The velocity-free part of the moving equilibria is 3 p w_i (rho w_i when p = rho / 3).
+      const T p3 = matched ? rho : T(3) * density_.pressure(rr, rb);
+      std::array<T, 6> corr{T(0), T(0), T(0), T(0), T(0), T(0)};
+      if (!matched) {
+        // grad rho_R and grad rho_B made consistent with the links (density_ratio.hpp); a wall
+        // neighbour counts as a continuation of this cell.
+        std::array<T, 3> gr, gb;
+        for (int a = 0; a < 3; ++a) {
+          const index_t up = nb[2 * a + 1], down = nb[2 * a + 2];
+          const bool wall_up = flags_.is_wall(up), wall_down = flags_.is_wall(down);
+          const auto& g_r = grad_rho_[a];
+          const auto& g_b = grad_rho_[3 + a];
+          gr[a] = colour::link_consistent(g_r[k], wall_up ? g_r[k] : g_r[std::size_t(up)],
+                                          wall_down ? g_r[k] : g_r[std::size_t(down)]);
+          gb[a] = colour::link_consistent(g_b[k], wall_up ? g_b[k] : g_b[std::size_t(up)],
+                                          wall_down ? g_b[k] : g_b[std::size_t(down)]);
+        }
+        corr = colour::stress_correction<T>(density_, {ux, uy, uz}, gr, gb);
+        for (T& v : corr) v *= T(1) - T(0.5) * wp;
+      }
       // Rest direction.
       {
         const T w = T(L::w[0]);
-        const T feq = w * rho * (T(1) - T(1.5) * usq);
+        const T feq = rho - T(2) / T(3) * p3 - w * rho * T(1.5) * usq;
         f[0] += -wp * (f[0] - feq) + (T(1) - T(0.5) * wp) * w * T(-3) * uf;
+        if (!matched) f[0] += colour::second_moment_source(0, corr);
       }
       // Pairs (i, i + 1), i odd: the even and odd parts relax apart (TRT), with Guo's source.
       for (int i = 1; i < L::Q; i += 2) {
         const T w = T(L::w[i]);
         const T cu = T(L::c[i][0]) * ux + T(L::c[i][1]) * uy + T(L::c[i][2]) * uz;
         const T cf = T(L::c[i][0]) * force[0] + T(L::c[i][1]) * force[1] + T(L::c[i][2]) * force[2];
-        const T eq_even = w * rho * (T(1) + T(4.5) * cu * cu - T(1.5) * usq), eq_odd = T(3) * w * rho * cu;
+        const T eq_even = w * (p3 + rho * (T(4.5) * cu * cu - T(1.5) * usq)), eq_odd = T(3) * w * rho * cu;
         const T even = T(0.5) * (f[i] + f[i + 1]), odd = T(0.5) * (f[i] - f[i + 1]);
-        const T src_even = (T(1) - T(0.5) * wp) * w * (T(-3) * uf + T(9) * cu * cf);
+        T src_even = (T(1) - T(0.5) * wp) * w * (T(-3) * uf + T(9) * cu * cf);
+        if (!matched) src_even += colour::second_moment_source(i, corr);
         const T src_odd = (T(1) - T(0.5) * wm) * T(3) * w * cf;
         const T de = -wp * (even - eq_even) + src_even, dodd = -wm * (odd - eq_odd) + src_odd;
         f[i] += de + dodd, f[i + 1] += de - dodd;
       }
       T rc[L::Q], bc[L::Q];
-      colour::recolour(f, rr, rb, grad, beta, rc, bc);
+      colour::recolour(f, rr, rb, grad, beta, p3 / rho, rc, bc);
       // Each colour's mass is kept to one rounding of the rest population, not only to the
       // round-off of the collision and the recolouring (a bias that reached 2e-5 in float over
-      // 1500 steps): the rest populations take what the moving ones do not hold.
+      // 1500 steps): the rest populations take what the moving ones do not hold. In float, that
+      // one rounding is kept too (carry_r_, carry_b_) and given back at the next step: near a
+      // steady state a cell rounds the same way every step, so the roundings add up instead of
+      // averaging out (1e-5 over the channel's 500 000 steps).
       double moving_r = 0, moving_b = 0;
       for (int i = 1; i < L::Q; ++i) moving_r += rc[i], moving_b += bc[i];
       rc[0] = T(mass_r - moving_r), bc[0] = T(mass_b - moving_b);
+      if constexpr (kCarry) {
+        carry_r_[k] = T((mass_r - moving_r) - double(rc[0]));
+        carry_b_[k] = T((mass_b - moving_b) - double(bc[0]));
+      }
       for (int i = 0; i < L::Q; ++i) r_(n, i) = rc[i], b_(n, i) = bc[i];
     });
   }
@@ -279,17 +355,17 @@ class ColourGradientSolver {
       }
     });
     // Wall links: the population leaving into the wall (dir j) returns as i = opposite(j), with
-    // the moving-wall momentum 6 w_i c_i.u_w split by the cell's colour shares.
+    // the moving-wall momentum 6 w_i rho_k c_i.u_w of each colour.
 #pragma omp parallel for schedule(static) if (g.size() > 4096)
     for (std::size_t k = 0; k < links_.cells.size(); ++k) {
       const index_t n = links_.cells[k];
-      const T share_r = T(0.5) * (T(1) + phi_[std::size_t(n)]);
+      const T rr = rho_r_[std::size_t(n)], rb = rho_b_[std::size_t(n)];
       for (index_t l = links_.offsets[k]; l < links_.offsets[k + 1]; ++l) {
         const WallLink& link = links_.links[std::size_t(l)];
         const int j = link.dir, i = L::opposite(j);
         const T moving = T(6 * L::w[i] * link.cu_wall);
-        r_next_(n, i) = r_(n, j) + share_r * moving;
-        b_next_(n, i) = b_(n, j) + (T(1) - share_r) * moving;
+        r_next_(n, i) = r_(n, j) + rr * moving;
+        b_next_(n, i) = b_(n, j) + rb * moving;
       }
     }
     r_.swap(r_next_);
@@ -297,11 +373,16 @@ class ColourGradientSolver {
   }
 
   ColourGradientSetup setup_;
+  colour::DensityRatio density_;
   FlagField flags_;
   LinkList links_;
   PdfField<T> r_, b_, r_next_, b_next_;  ///< unshifted populations of each colour
-  AlignedBuffer<T> phi_;
+  /// Float only: each cell's rounding of its colour masses, given back at the next step.
+  static constexpr bool kCarry = std::is_same_v<T, float>;
+  AlignedBuffer<T> carry_r_, carry_b_;
+  AlignedBuffer<T> phi_, rho_r_, rho_b_;  ///< of this step; wall cells next to the fluid hold their neighbours' mean
   std::array<AlignedBuffer<T>, 3> grad_, normal_, velocity_;
+  std::array<AlignedBuffer<T>, 6> grad_rho_;  ///< grad rho_R, grad rho_B (density ratio only)
   std::vector<index_t> wet_walls_;
 };
 
