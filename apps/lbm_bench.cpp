@@ -141,31 +141,35 @@ Result bench_drum(int nx, int nz, int repeat, bool reference = false) {
 }
 
 /// The colour-gradient model (solver/colour_gradient_solver.hpp, the reference form) on a periodic
-/// box holding an R droplet of a quarter of the box across in B, with interfacial tension.
+/// box holding an R droplet of a quarter of the box across in B, with interfacial tension; R is
+/// `ratio` times denser than B (1: the density-matched model, without the stress correction).
 template <class T>
-Result bench_colour_gradient(int nx, int ny, int nz, int repeat) {
+Result bench_colour_gradient(int nx, int ny, int nz, int repeat, double ratio) {
   lbm::ColourGradientSetup s;
   s.grid = {nx, ny, nz};
   s.sigma = 1e-3;
   s.nu_b = 0.1, s.nu_r = 0.01;
+  s.rho_r = ratio;
   lbm::ColourGradientSolver<T> solver(s);
   const double cx = nx / 2.0, cy = ny / 2.0, cz = nz / 2.0, r0 = std::min({nx, ny, nz}) / 4.0;
   solver.initialise([&](int x, int y, int z) {
     const double r = std::sqrt((x - cx) * (x - cx) + (y - cy) * (y - cy) + (z - cz) * (z - cz));
     const double phi = -std::tanh((r - r0) / 2.0);
-    return lbm::ColourCell{(1 + phi) / 2, (1 - phi) / 2, 0, 0, 0};
+    return lbm::ColourCell{ratio * (1 + phi) / 2, (1 - phi) / 2, 0, 0, 0};
   });
   const long cells = long(nx) * ny * nz, steps = std::max(2L, steps_for(cells) / 8);
   const double best = best_time(solver, steps, repeat);
   Result res;
-  res.name = "colour_gradient";
+  res.name = ratio == 1 ? "colour_gradient" : "cg_ratio10";
   res.precision = sizeof(T) == 8 ? "double" : "float";
   res.cells = cells;
   res.step_s = best / double(steps);
   res.mlups = res.mflups = double(cells) / res.step_s / 1e6;
   // Two colour sets, each read and written by the collision (in place) and by the pull stream
   // (read A, write B); the flag; phi, grad phi, n and u written once and read once each.
-  res.bytes_per_cell = 4 * 2 * 19 * int(sizeof(T)) + 1 + 2 * 10 * int(sizeof(T));
+  // With a density ratio, also rho_R and rho_B (written and read) and their gradients (six).
+  res.bytes_per_cell = 4 * 2 * 19 * int(sizeof(T)) + 1 + 2 * 10 * int(sizeof(T)) +
+                       (ratio == 1 ? 0 : 2 * 8 * int(sizeof(T))) + (sizeof(T) == 4 ? 4 * 4 : 0);
   return res;
 }
 
@@ -185,8 +189,9 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"float", "double", "both"}))
       ->capture_default_str();
   app.add_option("--model", model,
-                 "trt, trt_mu_i, drum, drum_ref (the drum with the reference kernel), colour_gradient or all")
-      ->check(CLI::IsMember({"trt", "trt_mu_i", "drum", "drum_ref", "colour_gradient", "all"}))
+                 "trt, trt_mu_i, drum, drum_ref (the drum with the reference kernel), colour_gradient, "
+                 "cg_ratio10 (the colour gradient at density ratio 10) or all")
+      ->check(CLI::IsMember({"trt", "trt_mu_i", "drum", "drum_ref", "colour_gradient", "cg_ratio10", "all"}))
       ->capture_default_str();
   app.add_option("--repeat", repeat, "timed repetitions (the best counts)")
       ->check(CLI::Range(1, 100))
@@ -230,8 +235,11 @@ int main(int argc, char** argv) {
       }
     }
     if (model == "all" || model == "colour_gradient")
-      results.push_back(dbl ? bench_colour_gradient<double>(size, size, length, repeat)
-                            : bench_colour_gradient<float>(size, size, length, repeat));
+      results.push_back(dbl ? bench_colour_gradient<double>(size, size, length, repeat, 1.0)
+                            : bench_colour_gradient<float>(size, size, length, repeat, 1.0));
+    if (model == "all" || model == "cg_ratio10")
+      results.push_back(dbl ? bench_colour_gradient<double>(size, size, length, repeat, 10.0)
+                            : bench_colour_gradient<float>(size, size, length, repeat, 10.0));
   }
   fmt::print("{:<15} {:<7} {:>9} {:>8} {:>8} {:>10} {:>7} {:>7} {:>9} {:>7}\n", "kernel", "prec", "cells", "MLUPS",
              "MFLUPS", "ms/step", "B/cell", "GB/s", "roofline", "budget");

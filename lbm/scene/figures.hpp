@@ -126,7 +126,8 @@ struct DrumSurface {
   /// B3; r_b = axis_to_surface + layer). Their ratio is 1 in a steady rolling drum.
   double layer_flux = 0, rigid_bed_flux = 0;
   std::vector<double> depth, u_parallel;  ///< the profile along the axis line, from the surface down
-  /// Height of the bed's surface in each column x (lattice), -infinity where the column has no bed.
+  /// Height of the bed's surface in each column x (lattice), -infinity where the column has no bed,
+  /// +infinity where it is bed up to the wall band.
   std::vector<double> column_surface;
 };
 
@@ -164,15 +165,20 @@ std::optional<DrumSurface> drum_surface(const Solver& s, const Vec3& centre, dou
     const int y_lo = int(std::ceil(centre.y() - std::sqrt(half_chord2)));
     const int y_hi = int(std::floor(centre.y() + std::sqrt(half_chord2)));
     if (y_lo < 0 || y_hi >= g.ny || fill_at(x, y_lo) < 0.5) continue;
+    bool crossed = false;
     for (int y = y_lo; y < y_hi; ++y) {
       const double f0 = fill_at(x, y), f1 = fill_at(x, y + 1);
       if (f1 < 0.5) {
         d.x.push_back(x);
         d.y.push_back(y + (f0 - 0.5) / (f0 - f1));
         d.column_surface[std::size_t(x)] = d.y.back();
+        crossed = true;
         break;
       }
     }
+    // A column of bed up to the wall band (the high end of a steep or thick bed) has no surface
+    // point, and nothing in it is above the bed: +infinity.
+    if (!crossed) d.column_surface[std::size_t(x)] = std::numeric_limits<double>::infinity();
   }
   if (d.x.size() < 5) return std::nullopt;
   const double x0 = d.x.front(), x1 = d.x.back(), lo = x0 + 0.2 * (x1 - x0), hi = x1 - 0.2 * (x1 - x0);

@@ -28,6 +28,8 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <optional>
 #include <type_traits>
 #include <vector>
 
@@ -45,8 +47,25 @@
 #include "lbm/field/row_neighbours.hpp"
 #include "lbm/geometry/sdf.hpp"
 #include "lbm/lattice/d3q19.hpp"
+#include "lbm/rheology/bounds.hpp"
+#include "lbm/rheology/mu_i.hpp"
+#include "lbm/rheology/relaxation.hpp"
 
 namespace lbm {
+
+/// The grains as colour R: their relaxation time from the mu(I) rheology (rheology/mu_i.hpp), from
+/// the strain rate of the cell's own non-equilibrium stress and the granular (effective) pressure
+///   P = p - p_liquid(x),   p_liquid(x) = p_c + rho_B0 g.(x - x_c),
+/// the pressure less the hydrostatic pressure of the other fluid alone: the buoyant weight of the
+/// grains above, which is what their contacts carry (p_c, the level at x_c, is the mean over the
+/// cells of pure B, measured every step). tau is kept in [bounds.tau_min, bounds.tau_max]
+/// (nu_max is a numerical bound, not a material constant); the viscosity across the interface is
+/// then the harmonic mean of the grains' and the liquid's (phase_field.hpp).
+struct GrainRheology {
+  MuI mu_i;                   ///< d and rho_p in lattice units (rho_p = rho_R0 / phi)
+  RelaxationBounds bounds{};  ///< tau_min, tau_max and the pressure floor p_min
+  Vec3 centre{0, 0, 0};       ///< x_c
+};
 
 struct ColourGradientSetup {
   Grid grid;
@@ -58,6 +77,12 @@ struct ColourGradientSetup {
   std::array<double, 3> force_density{0, 0, 0};  ///< uniform body force per volume
   std::array<double, 3> gravity{0, 0, 0};        ///< acceleration, times each cell's density
   double magic = 3.0 / 16.0;                     ///< TRT Lambda
+  std::optional<GrainRheology> grains;           ///< R is a granular phase (mu(I)); else Newtonian nu_r
+};
+
+/// Cells of the grain phase clipped at the bounds of GrainRheology in the last step.
+struct GrainClips {
+  long at_min = 0, at_max = 0, unyielded = 0;
 };
 
 /// The macroscopic state of one cell (the velocity includes the half-force shift).
@@ -87,6 +112,12 @@ class ColourGradientSolver {
     rho_r_ = AlignedBuffer<T>(n, T(0));
     rho_b_ = AlignedBuffer<T>(n, T(0));
     if constexpr (kCarry) carry_r_ = AlignedBuffer<T>(n, T(0)), carry_b_ = AlignedBuffer<T>(n, T(0));
+    if (s.grains) {
+      if (!(s.grains->bounds.tau_min > 0.5) || !(s.grains->bounds.tau_max > s.grains->bounds.tau_min))
+        throw Error("colour gradient: the grains' tau bounds must satisfy 1/2 < tau_min < tau_max");
+      tau_ = AlignedBuffer<T>(n, T(0));
+      clip_.assign(n, 0);
+    }
     for (auto& v : grad_rho_) v = AlignedBuffer<T>(density_.matched() ? 0 : n, T(0));
     for (auto& v : grad_) v = AlignedBuffer<T>(n, T(0));
     for (auto& v : normal_) v = AlignedBuffer<T>(n, T(0));
@@ -138,8 +169,10 @@ class ColourGradientSolver {
 
   void step() {
     densities();
+    if (setup_.grains) liquid_level();
     gradients();
     collide_and_recolour();
+    if (setup_.grains) count_grain_clips();
     stream();
   }
 
@@ -161,6 +194,12 @@ class ColourGradientSolver {
     const ColourCell c = cell(x, y, z);
     return density_.pressure(c.rho_r, c.rho_b);
   }
+
+  /// p_c of GrainRheology: the hydrostatic level of the B fluid at the rotation centre.
+  double liquid_level_at_centre() const { return liquid_level_; }
+  const GrainClips& grain_clips() const { return grain_clips_; }
+  /// Relaxation time of the last collision in each fluid cell.
+  double tau(int x, int y, int z) const { return tau_.size() ? double(tau_[std::size_t(grid().index(x, y, z))]) : 0; }
 
   /// Total mass of each colour over the fluid cells.
   std::array<double, 2> masses() const {
@@ -234,6 +273,26 @@ class ColourGradientSolver {
     }
   }
 
+  /// The mean over the cells of pure B (phi < -0.99) of p - rho_B0 g.(x - x_c), in a fixed order (the
+  /// result does not depend on the number of threads); unchanged when there is no such cell.
+  void liquid_level() {
+    const Grid& g = grid();
+    const Vec3& c = setup_.grains->centre;
+    double sum = 0;
+    long count = 0;
+    for (int z = 0; z < g.nz; ++z)
+      for (int y = 0; y < g.ny; ++y)
+        for (int x = 0; x < g.nx; ++x) {
+          const std::size_t k = std::size_t(g.index(x, y, z));
+          if (flags_.is_wall(index_t(k)) || !(phi_[k] < T(-0.99))) continue;
+          const double gx =
+              setup_.gravity[0] * (x - c.x()) + setup_.gravity[1] * (y - c.y()) + setup_.gravity[2] * (z - c.z());
+          sum += density_.pressure(double(rho_r_[k]), double(rho_b_[k])) - density_.rho_b0 * gx;
+          ++count;
+        }
+    if (count > 0) liquid_level_ = sum / double(count);
+  }
+
   void gradients() {
     for_each_fluid_cell([&](int x, index_t n, const RowNeighbours& row) {
       index_t nb[L::Q];
@@ -253,6 +312,7 @@ class ColourGradientSolver {
     const T sigma = T(setup_.sigma), beta = T(setup_.beta), nu_r = T(setup_.nu_r), nu_b = T(setup_.nu_b);
     const TRT trt{setup_.magic};
     const bool matched = density_.matched();
+    const bool grains = setup_.grains.has_value();
     for_each_fluid_cell([&](int x, index_t n, const RowNeighbours& row) {
       const std::size_t k = std::size_t(n);
       // The colour masses are summed in double (see the end of the cell).
@@ -283,8 +343,11 @@ class ColourGradientSolver {
       const T ux = (jx + T(0.5) * force[0]) / rho, uy = (jy + T(0.5) * force[1]) / rho,
               uz = (jz + T(0.5) * force[2]) / rho;
       velocity_[0][k] = ux, velocity_[1][k] = uy, velocity_[2][k] = uz;
-      const T nu = density_.viscosity(density_.phi(rr, rb), nu_r, nu_b);
+      T nu_grains = nu_r;
+      if (grains) nu_grains = grain_viscosity(f, rho, rr, rb, {ux, uy, uz}, force, n);
+      const T nu = density_.viscosity(density_.phi(rr, rb), nu_grains, nu_b);
       const T tau = T(3) * nu + T(0.5);
+      if (tau_.size()) tau_[k] = tau;
       const T wp = T(1) / tau, wm = trt.omega_minus(tau);
       const T usq = ux * ux + uy * uy + uz * uz, uf = ux * force[0] + uy * force[1] + uz * force[2];
       // The velocity-free part of the moving equilibria is 3 p w_i (rho w_i when p = rho / 3).
@@ -346,6 +409,55 @@ class ColourGradientSolver {
     });
   }
 
+  /// The grains' kinematic viscosity in a cell from mu(I) (GrainRheology), with the force-corrected
+  /// non-equilibrium stress of the pre-collision populations f (as collision/cell_collision.hpp
+  /// measures it); records the clip of the cell in clip_.
+  T grain_viscosity(const T* f, T rho, T rr, T rb, const std::array<T, 3>& u, const std::array<T, 3>& F,
+                    index_t n) const {
+    const GrainRheology& gr = *setup_.grains;
+    T p[6] = {0, 0, 0, 0, 0, 0};  // xx yy zz xy xz yz
+    for (int i = 1; i < L::Q; ++i) {
+      const T cx = T(L::c[i][0]), cy = T(L::c[i][1]), cz = T(L::c[i][2]);
+      p[0] += cx * cx * f[i], p[1] += cy * cy * f[i], p[2] += cz * cz * f[i];
+      p[3] += cx * cy * f[i], p[4] += cx * cz * f[i], p[5] += cy * cz * f[i];
+    }
+    // Pi^neq = Pi - p I - rho u u + (F u + u F) / 2; p I drops out of the deviator.
+    p[0] += -rho * u[0] * u[0] + F[0] * u[0];
+    p[1] += -rho * u[1] * u[1] + F[1] * u[1];
+    p[2] += -rho * u[2] * u[2] + F[2] * u[2];
+    p[3] += -rho * u[0] * u[1] + T(0.5) * (F[0] * u[1] + u[0] * F[1]);
+    p[4] += -rho * u[0] * u[2] + T(0.5) * (F[0] * u[2] + u[0] * F[2]);
+    p[5] += -rho * u[1] * u[2] + T(0.5) * (F[1] * u[2] + u[1] * F[2]);
+    const T tr = (p[0] + p[1] + p[2]) / T(3);
+    const T dxx = p[0] - tr, dyy = p[1] - tr, dzz = p[2] - tr;
+    const T Q =
+        std::sqrt(T(2) * (dxx * dxx + dyy * dyy + dzz * dzz + T(2) * (p[3] * p[3] + p[4] * p[4] + p[5] * p[5])));
+    const auto [x, y, z] = grid().coords(n);
+    const Vec3& c = gr.centre;
+    const double gx =
+        setup_.gravity[0] * (x - c.x()) + setup_.gravity[1] * (y - c.y()) + setup_.gravity[2] * (z - c.z());
+    const T P = T(double(density_.pressure(rr, rb)) - (liquid_level_ + density_.rho_b0 * gx));
+    const CellStress<T> cell{Q, rho, std::max(P, T(gr.bounds.p_min))};
+    T tau = gr.mu_i.tau(n, cell, T(0));
+    std::uint8_t clip = 0;
+    if (!(tau <= T(gr.bounds.tau_max))) {
+      clip = std::isinf(tau) ? 3 : 2;
+      tau = T(gr.bounds.tau_max);
+    } else if (tau < T(gr.bounds.tau_min)) {
+      clip = 1;
+      tau = T(gr.bounds.tau_min);
+    }
+    // Only a cell mostly of grains counts as clipped.
+    clip_[std::size_t(n)] = density_.phi(rr, rb) > T(0) ? clip : 0;
+    return (tau - T(0.5)) / T(3);
+  }
+
+  void count_grain_clips() {
+    GrainClips c;
+    for (std::uint8_t v : clip_) c.at_min += v == 1, c.at_max += v >= 2, c.unyielded += v == 3;
+    grain_clips_ = c;
+  }
+
   void stream() {
     const Grid& g = grid();
     for_each_fluid_cell([&](int x, index_t n, const RowNeighbours& row) {
@@ -355,17 +467,32 @@ class ColourGradientSolver {
       }
     });
     // Wall links: the population leaving into the wall (dir j) returns as i = opposite(j), with
-    // the moving-wall momentum 6 w_i rho_k c_i.u_w of each colour.
+    // the moving-wall momentum 6 w_i rho_k c_i.u_w of each colour. On a curved wall these terms do
+    // not sum to zero over a cell's links, so the wall would add mass of one colour where it moves
+    // towards the fluid and take it where it moves away (a drift of 1e-3 of each colour per
+    // revolution of a drum, grains into liquid): the cell's rest population of each colour gives
+    // back the sum, which carries no momentum. Each colour's mass is then kept in every cell.
 #pragma omp parallel for schedule(static) if (g.size() > 4096)
     for (std::size_t k = 0; k < links_.cells.size(); ++k) {
       const index_t n = links_.cells[k];
-      const T rr = rho_r_[std::size_t(n)], rb = rho_b_[std::size_t(n)];
+      const std::size_t m = std::size_t(n);
+      const T rr = rho_r_[m], rb = rho_b_[m];
+      double added = 0;
       for (index_t l = links_.offsets[k]; l < links_.offsets[k + 1]; ++l) {
         const WallLink& link = links_.links[std::size_t(l)];
         const int j = link.dir, i = L::opposite(j);
         const T moving = T(6 * L::w[i] * link.cu_wall);
         r_next_(n, i) = r_(n, j) + rr * moving;
         b_next_(n, i) = b_(n, j) + rb * moving;
+        added += double(moving);
+      }
+      if (added == 0) continue;
+      const double rest_r = double(r_next_(n, 0)) - double(rr) * added;
+      const double rest_b = double(b_next_(n, 0)) - double(rb) * added;
+      r_next_(n, 0) = T(rest_r), b_next_(n, 0) = T(rest_b);
+      if constexpr (kCarry) {
+        carry_r_[m] += T(rest_r - double(r_next_(n, 0)));
+        carry_b_[m] += T(rest_b - double(b_next_(n, 0)));
       }
     }
     r_.swap(r_next_);
@@ -379,6 +506,10 @@ class ColourGradientSolver {
   PdfField<T> r_, b_, r_next_, b_next_;  ///< unshifted populations of each colour
   /// Float only: each cell's rounding of its colour masses, given back at the next step.
   static constexpr bool kCarry = std::is_same_v<T, float>;
+  AlignedBuffer<T> tau_;                    ///< the last collision's tau (grains only)
+  mutable std::vector<std::uint8_t> clip_;  ///< per cell: 0, 1 at tau_min, 2 at tau_max, 3 unyielded
+  GrainClips grain_clips_{};
+  double liquid_level_ = 1.0 / 3.0;
   AlignedBuffer<T> carry_r_, carry_b_;
   AlignedBuffer<T> phi_, rho_r_, rho_b_;  ///< of this step; wall cells next to the fluid hold their neighbours' mean
   std::array<AlignedBuffer<T>, 3> grad_, normal_, velocity_;

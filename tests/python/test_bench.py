@@ -55,21 +55,25 @@ class Bench(unittest.TestCase):
                                k["drum"]["step_s"] / (0.5 * k["trt_mu_i"]["step_s"]), delta=1e-3)
 
     def test_colour_gradient_model(self):
-        """--model colour_gradient: the two-phase model on the same periodic box, both precisions."""
-        with tempfile.TemporaryDirectory() as tmp:
-            out = os.path.join(tmp, "bench.json")
-            r = subprocess.run([EXE, "--size", "12", "--repeat", "1", "--triad-mib", "4", "--threads", "1",
-                                "--model", "colour_gradient", "--json", out], capture_output=True, text=True)
-            self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
-            with open(out) as f:
-                j = json.load(f)
-        self.assertEqual({(k["name"], k["precision"]) for k in j["kernels"]},
-                         {("colour_gradient", p) for p in ("double", "float")})
-        for k in j["kernels"]:
-            self.assertEqual(k["cells"], 12 ** 3)
-            self.assertGreater(k["mlups"], 0)
-            size = 8 if k["precision"] == "double" else 4
-            self.assertEqual(k["bytes_per_cell"], 4 * 2 * 19 * size + 1 + 20 * size)
+        """--model colour_gradient and cg_ratio10: the two-phase model on the same periodic box, at
+        density ratios 1 and 10, both precisions."""
+        for model, extra in (("colour_gradient", 0), ("cg_ratio10", 16)):
+            with tempfile.TemporaryDirectory() as tmp:
+                out = os.path.join(tmp, "bench.json")
+                r = subprocess.run([EXE, "--size", "12", "--repeat", "1", "--triad-mib", "4", "--threads", "1",
+                                    "--model", model, "--json", out], capture_output=True, text=True)
+                self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+                with open(out) as f:
+                    j = json.load(f)
+            self.assertEqual({(k["name"], k["precision"]) for k in j["kernels"]},
+                             {(model, p) for p in ("double", "float")})
+            for k in j["kernels"]:
+                self.assertEqual(k["cells"], 12 ** 3)
+                self.assertGreater(k["mlups"], 0)
+                size = 8 if k["precision"] == "double" else 4
+                # rho_R, rho_B and their six gradients with a density ratio; the two carries in float.
+                carry = 16 if size == 4 else 0
+                self.assertEqual(k["bytes_per_cell"], 4 * 2 * 19 * size + 1 + 20 * size + extra * size + carry)
 
     def test_bad_option_is_refused(self):
         r = subprocess.run([EXE, "--precision", "half"], capture_output=True, text=True)
