@@ -98,21 +98,15 @@ LBM_INLINE CellCollision<T> collide_cell(const T (&f)[D3Q19::Q], T (&g)[D3Q19::Q
   pxy += -rho * ux * uy - c * (fx * uy + ux * fy);
   pxz += -rho * ux * uz - c * (fx * uz + ux * fz);
   pyz += -rho * uy * uz - c * (fy * uz + uy * fz);
+  // The deviator's parts are returned too (the stress output), so Q is not deviator_norm() here.
   const T tr = (pxx + pyy + pzz) / T(3);
   const T dxx = pxx - tr, dyy = pyy - tr, dzz = pzz - tr;
   const T Q = std::sqrt(T(2) * (dxx * dxx + dyy * dyy + dzz * dzz + T(2) * (pxy * pxy + pxz * pxz + pyz * pyz)));
   const T P_raw = cs2 * drho;
   const CellStress<T> cell{Q, rho, std::max(P_raw, p_floor)};
 
-  T tau = rheology.tau(n, cell, tau_prev);
   int clip = 0;
-  if (!(tau <= k.tau_max)) {  // also catches +inf (unyielded)
-    clip = std::isinf(tau) ? 3 : 2;
-    tau = k.tau_max;
-  } else if (tau < k.tau_min) {
-    clip = 1;
-    tau = k.tau_min;
-  }
+  T tau = clip_tau(rheology.tau(n, cell, tau_prev), k.tau_min, k.tau_max, clip);
   if (interface && tau < k.tau_min_interface) tau = k.tau_min_interface;
   const T wp = T(1) / tau;
   const T wm = collision.omega_minus(tau);

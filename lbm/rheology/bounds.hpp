@@ -3,7 +3,10 @@
 /// are counted every step, because in a drum the quasi-static bed lives at tau_max.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
+
+#include "lbm/core/types.hpp"
 
 namespace lbm {
 
@@ -12,6 +15,22 @@ struct RelaxationBounds {
   double tau_max = 1e6;
   double p_min = 1e-12;  ///< lattice pressure floor in mu(I) and I (must be > 0)
 };
+
+/// tau kept in [tau_min, tau_max]; clip says which bound it took: 0 none, 1 tau_min, 2 tau_max
+/// (yielded but slower than nu_max allows), 3 tau_max because unyielded (+infinity).
+template <class T>
+LBM_INLINE T clip_tau(T tau, T tau_min, T tau_max, int& clip) {
+  clip = 0;
+  if (!(tau <= tau_max)) {  // also catches +inf (unyielded)
+    clip = std::isinf(tau) ? 3 : 2;
+    return tau_max;
+  }
+  if (tau < tau_min) {
+    clip = 1;
+    return tau_min;
+  }
+  return tau;
+}
 
 /// Cells clipped in the last step.
 struct ClipCounts {

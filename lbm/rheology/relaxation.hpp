@@ -34,6 +34,14 @@ struct CellStress {
   T P;    ///< granular pressure c_s^2 (rho - rho_0), already floored at P_min
 };
 
+/// Q of the symmetric tensor (xx, yy, zz, xy, xz, yz): sqrt(2 dev:dev), dev its deviatoric part.
+template <class T>
+LBM_INLINE T deviator_norm(T xx, T yy, T zz, T xy, T xz, T yz) {
+  const T tr = (xx + yy + zz) / T(3);
+  const T dxx = xx - tr, dyy = yy - tr, dzz = zz - tr;
+  return std::sqrt(T(2) * (dxx * dxx + dyy * dyy + dzz * dzz + T(2) * (xy * xy + xz * xz + yz * yz)));
+}
+
 inline double tau_from_nu(double nu_lu) { return 0.5 + 3.0 * nu_lu; }
 inline double nu_from_tau(double tau) { return (tau - 0.5) / 3.0; }
 

@@ -5,14 +5,17 @@
 /// Each fluid cell holds two population sets, R_i and B_i; the total f_i = R_i + B_i is collided
 /// as one fluid. One time step, in order:
 ///   1. densities rho_R, rho_B and the order parameter phi (colour_gradient/phase_field.hpp);
-///      wall cells take the weighted mean phi of their fluid neighbours (a neutral wall, a 90
-///      degree contact angle)
-///   2. grad phi (isotropic stencil) and the interface normal n
+///      wall cells take the weighted mean phi and densities of their fluid neighbours (a neutral
+///      wall, a 90 degree contact angle); with grains, the level of the liquid's pressure
+///   2. grad phi (isotropic stencil) and the interface normal n; with a density ratio, grad rho_k
 ///   3. per cell: kappa = -div n and the force density F = body force + (sigma / 2) kappa grad phi
 ///      (colour_gradient/surface_tension.hpp); TRT + Guo collision of f with nu from the harmonic
-///      interpolation of nu_R and nu_B; recolouring into R_i, B_i (colour_gradient/recolouring.hpp)
+///      interpolation of the dynamic viscosities (the grains' from mu(I), GrainRheology), each
+///      colour's rest fraction and, with a density ratio, the stress correction; recolouring into
+///      R_i, B_i (colour_gradient/recolouring.hpp)
 ///   4. both sets streamed (two lattices, pull); at every wall link the half-way bounce-back with
-///      the moving-wall term, split between the colours by the cell's shares
+///      each colour's moving-wall term, whose sum over the cell's links its rest population gives
+///      back
 /// This is the readable reference form of the model: scalar, one OpenMP loop per sweep. Each
 /// colour's mass is kept to round-off.
 ///
@@ -275,9 +278,16 @@ class ColourGradientSolver {
 
   /// The mean over the cells of pure B (phi < -0.99) of p - rho_B0 g.(x - x_c), in a fixed order (the
   /// result does not depend on the number of threads); unchanged when there is no such cell.
+  /// g.(x - x_c) at cell (x, y, z): the hydrostatic pressure of a fluid of density rho below x_c
+  /// is rho times this.
+  double potential(int x, int y, int z) const {
+    const Vec3& c = setup_.grains->centre;
+    const auto& g = setup_.gravity;
+    return g[0] * (x - c.x()) + g[1] * (y - c.y()) + g[2] * (z - c.z());
+  }
+
   void liquid_level() {
     const Grid& g = grid();
-    const Vec3& c = setup_.grains->centre;
     double sum = 0;
     long count = 0;
     for (int z = 0; z < g.nz; ++z)
@@ -285,9 +295,7 @@ class ColourGradientSolver {
         for (int x = 0; x < g.nx; ++x) {
           const std::size_t k = std::size_t(g.index(x, y, z));
           if (flags_.is_wall(index_t(k)) || !(phi_[k] < T(-0.99))) continue;
-          const double gx =
-              setup_.gravity[0] * (x - c.x()) + setup_.gravity[1] * (y - c.y()) + setup_.gravity[2] * (z - c.z());
-          sum += density_.pressure(double(rho_r_[k]), double(rho_b_[k])) - density_.rho_b0 * gx;
+          sum += density_.pressure(double(rho_r_[k]), double(rho_b_[k])) - density_.rho_b0 * potential(x, y, z);
           ++count;
         }
     if (count > 0) liquid_level_ = sum / double(count);
@@ -428,27 +436,14 @@ class ColourGradientSolver {
     p[3] += -rho * u[0] * u[1] + T(0.5) * (F[0] * u[1] + u[0] * F[1]);
     p[4] += -rho * u[0] * u[2] + T(0.5) * (F[0] * u[2] + u[0] * F[2]);
     p[5] += -rho * u[1] * u[2] + T(0.5) * (F[1] * u[2] + u[1] * F[2]);
-    const T tr = (p[0] + p[1] + p[2]) / T(3);
-    const T dxx = p[0] - tr, dyy = p[1] - tr, dzz = p[2] - tr;
-    const T Q =
-        std::sqrt(T(2) * (dxx * dxx + dyy * dyy + dzz * dzz + T(2) * (p[3] * p[3] + p[4] * p[4] + p[5] * p[5])));
+    const T Q = deviator_norm(p[0], p[1], p[2], p[3], p[4], p[5]);
     const auto [x, y, z] = grid().coords(n);
-    const Vec3& c = gr.centre;
-    const double gx =
-        setup_.gravity[0] * (x - c.x()) + setup_.gravity[1] * (y - c.y()) + setup_.gravity[2] * (z - c.z());
-    const T P = T(double(density_.pressure(rr, rb)) - (liquid_level_ + density_.rho_b0 * gx));
+    const T P = T(double(density_.pressure(rr, rb)) - (liquid_level_ + density_.rho_b0 * potential(x, y, z)));
     const CellStress<T> cell{Q, rho, std::max(P, T(gr.bounds.p_min))};
-    T tau = gr.mu_i.tau(n, cell, T(0));
-    std::uint8_t clip = 0;
-    if (!(tau <= T(gr.bounds.tau_max))) {
-      clip = std::isinf(tau) ? 3 : 2;
-      tau = T(gr.bounds.tau_max);
-    } else if (tau < T(gr.bounds.tau_min)) {
-      clip = 1;
-      tau = T(gr.bounds.tau_min);
-    }
+    int clip = 0;
+    const T tau = clip_tau(gr.mu_i.tau(n, cell, T(0)), T(gr.bounds.tau_min), T(gr.bounds.tau_max), clip);
     // Only a cell mostly of grains counts as clipped.
-    clip_[std::size_t(n)] = density_.phi(rr, rb) > T(0) ? clip : 0;
+    clip_[std::size_t(n)] = density_.phi(rr, rb) > T(0) ? std::uint8_t(clip) : std::uint8_t(0);
     return (tau - T(0.5)) / T(3);
   }
 
