@@ -118,7 +118,6 @@ class ColourGradientSolver {
     if (s.grains) {
       if (!(s.grains->bounds.tau_min > 0.5) || !(s.grains->bounds.tau_max > s.grains->bounds.tau_min))
         throw Error("colour gradient: the grains' tau bounds must satisfy 1/2 < tau_min < tau_max");
-      tau_ = AlignedBuffer<T>(n, T(0));
       clip_.assign(n, 0);
     }
     for (auto& v : grad_rho_) v = AlignedBuffer<T>(density_.matched() ? 0 : n, T(0));
@@ -198,11 +197,8 @@ class ColourGradientSolver {
     return density_.pressure(c.rho_r, c.rho_b);
   }
 
-  /// p_c of GrainRheology: the hydrostatic level of the B fluid at the rotation centre.
-  double liquid_level_at_centre() const { return liquid_level_; }
+  /// The grain cells (phi > 0) at the tau bounds in the last step.
   const GrainClips& grain_clips() const { return grain_clips_; }
-  /// Relaxation time of the last collision in each fluid cell.
-  double tau(int x, int y, int z) const { return tau_.size() ? double(tau_[std::size_t(grid().index(x, y, z))]) : 0; }
 
   /// Total mass of each colour over the fluid cells.
   std::array<double, 2> masses() const {
@@ -355,7 +351,6 @@ class ColourGradientSolver {
       if (grains) nu_grains = grain_viscosity(f, rho, rr, rb, {ux, uy, uz}, force, n);
       const T nu = density_.viscosity(density_.phi(rr, rb), nu_grains, nu_b);
       const T tau = T(3) * nu + T(0.5);
-      if (tau_.size()) tau_[k] = tau;
       const T wp = T(1) / tau, wm = trt.omega_minus(tau);
       const T usq = ux * ux + uy * uy + uz * uz, uf = ux * force[0] + uy * force[1] + uz * force[2];
       // The velocity-free part of the moving equilibria is 3 p w_i (rho w_i when p = rho / 3).
@@ -501,7 +496,6 @@ class ColourGradientSolver {
   PdfField<T> r_, b_, r_next_, b_next_;  ///< unshifted populations of each colour
   /// Float only: each cell's rounding of its colour masses, given back at the next step.
   static constexpr bool kCarry = std::is_same_v<T, float>;
-  AlignedBuffer<T> tau_;                    ///< the last collision's tau (grains only)
   mutable std::vector<std::uint8_t> clip_;  ///< per cell: 0, 1 at tau_min, 2 at tau_max, 3 unyielded
   GrainClips grain_clips_{};
   double liquid_level_ = 1.0 / 3.0;

@@ -24,6 +24,7 @@ namespace {
 struct ImmersedDrum {
   double angle = 0, layer = 0, surface_speed = 0, swing = 0, largest_speed = 0, wall_speed = 0;
   double free_flight = 0, shape = 0;
+  GrainClips clips;
   DrumRegime regime = DrumRegime::kSlumping;
   std::array<double, 2> drift{1, 1};
   bool surface = false;
@@ -97,6 +98,7 @@ ImmersedDrum immersed_drum(double nu_liquid) {
   const RegimeFigures rf = drum_regime(view, c, R, omega, d, angles);
   r.regime = rf.regime;
   r.free_flight = rf.free_flight, r.shape = rf.shape;
+  r.clips = cg.grain_clips();
   const auto m1 = cg.masses();
   r.drift = {m1[0] / m0[0] - 1, m1[1] / m0[1] - 1};
   return r;
@@ -108,13 +110,15 @@ TEST(ColourGradientDrum, GrainsRollInALiquidAndAMoreViscousOneSlowsThem) {
   for (const auto& [name, nu, r] : {std::tuple{"thin", nu_thin, thin}, std::tuple{"thick", nu_thick, thick}}) {
     std::printf(
         "immersed drum, %s liquid (nu %g): %s, angle %.2f deg (swing %.2f over the last quarter turn), layer %.2f "
-        "cells, surface speed %.2f x the wall's, largest |u| %.2e, in flight %.3f, shape %.3f; mass drift grains "
-        "%.1e liquid %.1e\n",
+        "cells, surface speed %.2f x the wall's, largest |u| %.2e, in flight %.3f, shape %.3f; grain cells at "
+        "tau_min %ld, at tau_max %ld (unyielded %ld); mass drift grains %.1e liquid %.1e\n",
         name, nu, regime_name(r.regime), r.angle, r.swing, r.layer, r.surface_speed / r.wall_speed, r.largest_speed,
-        r.free_flight, r.shape, r.drift[0], r.drift[1]);
+        r.free_flight, r.shape, r.clips.at_min, r.clips.at_max, r.clips.unyielded, r.drift[0], r.drift[1]);
     ASSERT_TRUE(r.surface) << name;
     EXPECT_EQ(r.regime, DrumRegime::kRolling) << name;
     EXPECT_LT(r.swing, 1.0) << name;
+    // Under the flowing layer, a quasi-static bed: unyielded grain cells held at tau_max.
+    EXPECT_GT(r.clips.unyielded, 100) << name;
     EXPECT_LT(std::abs(r.drift[0]), 1e-10) << name;
     EXPECT_LT(std::abs(r.drift[1]), 1e-10) << name;
   }
