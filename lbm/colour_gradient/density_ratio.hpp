@@ -38,6 +38,7 @@
 
 #include <algorithm>
 #include <array>
+#include <vector>
 #include "lbm/colour_gradient/phase_field.hpp"
 #include "lbm/core/error.hpp"
 #include "lbm/core/types.hpp"
@@ -55,8 +56,27 @@ struct DensityRatio {
     return {rho_r0, rho_b0, light / (3 * rho_r0), light / (3 * rho_b0)};
   }
   bool matched() const { return rho_r0 == rho_b0; }
-  /// rho_heavy / rho_light.
-  double ratio() const { return std::max(rho_r0, rho_b0) / std::min(rho_r0, rho_b0); }
+
+  /// (rho_R, rho_B) of a cell at pressure p whose normalised densities are a (R) and 1 - a (B):
+  /// p = (rho_light / 3) (rho_R / rho_R0 + rho_B / rho_B0).
+  std::array<double, 2> densities_at(double a, double p) const {
+    const double s = 3 * p / std::min(rho_r0, rho_b0);
+    return {rho_r0 * a * s, rho_b0 * (1 - a) * s};
+  }
+  /// The pressure at rest of a column under gravity g (downwards): p_top at y_top, then down to
+  /// y = 0 by dp = rho g per cell, with a(y) the R share of cell y (densities_at). Entry y is
+  /// cell y's pressure.
+  template <class Share>
+  std::vector<double> hydrostatic_column(int y_top, double p_top, double g, Share a) const {
+    std::vector<double> p(std::size_t(y_top + 1), 0.0);
+    double pp = p_top;
+    for (int y = y_top; y >= 0; --y) {
+      p[std::size_t(y)] = pp;
+      const auto rho = densities_at(a(y), pp);
+      pp += (rho[0] + rho[1]) * g;
+    }
+    return p;
+  }
 
   /// The order parameter of the normalised densities (phase_field.hpp).
   template <class T>

@@ -54,17 +54,10 @@ ImmersedDrum immersed_drum(double nu_liquid) {
     const double ph = -std::tanh((y - c.y()) / 2.0);
     return std::array<double, 2>{(1 + ph) / 2, (1 - ph) / 2};
   };
-  std::vector<double> p(std::size_t(N), 0.0);
-  double pp = 1.0 / 3;
-  for (int y = N - 1; y >= 0; --y) {
-    const auto sh = share(y);
-    p[std::size_t(y)] = pp;
-    pp += (gamma * sh[0] + sh[1]) * 3 * pp * g;
-  }
+  const std::vector<double> p = cg.density().hydrostatic_column(N - 1, 1.0 / 3, g, [&](int y) { return share(y)[0]; });
   cg.initialise([&](int, int y, int) {
-    const auto sh = share(y);
-    const double f = 3 * p[std::size_t(y)];
-    return ColourCell{gamma * sh[0] * f, sh[1] * f, 0, 0, 0};
+    const auto rho = cg.density().densities_at(share(y)[0], p[std::size_t(y)]);
+    return ColourCell{rho[0], rho[1], 0, 0, 0};
   });
   const auto m0 = cg.masses();
   const long period = std::lround(2 * std::numbers::pi / omega);

@@ -241,21 +241,13 @@ TEST(ColourGradient, RayleighTaylorDensityRatio10StaysStable) {
     const double phi = std::tanh((y - y0 - a0 * std::cos(k * (x + 0.5 - W / 2.0))) / 2.0);
     return std::array<double, 2>{(1 + phi) / 2, (1 - phi) / 2};
   };
-  // Hydrostatic pressure, integrated down each column from p = 1/3 under the top wall; the
-  // light fluid keeps c^2 = 1/3, so rho_k = rho_k0 (share) 3 p.
-  std::vector<double> p(std::size_t((H + 2) * W), 0.0);
-  for (int x = 0; x < W; ++x) {
-    double pp = 1.0 / 3;
-    for (int y = H; y >= 1; --y) {
-      const auto sh = shares(x, y);
-      p[std::size_t(y * W + x)] = pp;
-      pp += (gamma * sh[0] + sh[1]) * 3 * pp * g;
-    }
-  }
+  // Hydrostatic pressure, integrated down each column from p = 1/3 under the top wall.
+  std::vector<std::vector<double>> p;
+  for (int x = 0; x < W; ++x)
+    p.push_back(cg.density().hydrostatic_column(H, 1.0 / 3, g, [&](int y) { return shares(x, y)[0]; }));
   cg.initialise([&](int x, int y, int) {
-    const auto sh = shares(x, y);
-    const double f = 3 * p[std::size_t(y * W + x)];
-    return ColourCell{gamma * sh[0] * f, sh[1] * f, 0, 0, 0};
+    const auto rho = cg.density().densities_at(shares(x, y)[0], p[std::size_t(x)][std::size_t(y)]);
+    return ColourCell{rho[0], rho[1], 0, 0, 0};
   });
   // The phi = 0 crossing of every column: the half peak-to-peak amplitude, the highest point
   // (the bubble of light fluid) and the lowest (the spike of heavy fluid), from y0.
