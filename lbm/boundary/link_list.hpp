@@ -9,6 +9,7 @@
 /// stream-collide kernel pulls it like any other population.
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -47,8 +48,49 @@ struct LinkList {
   /// says why not the current one). Empty: 1 for every cell.
   std::vector<double> rho_ref;
   std::int64_t fallbacks = 0;  ///< q < 1/2 links without a second fluid node (half-way used)
+  /// 1 if cells[k] is owned by this rank (a rank's box, parallel/): only owned cells count in the
+  /// walls' net mass. Empty: every cell counts.
+  std::vector<std::uint8_t> counted;
   std::size_t size() const { return links.size(); }
   double reference_density(std::size_t k) const { return rho_ref.empty() ? 1.0 : rho_ref[k]; }
+};
+
+/// Where a lattice box sits: the global coordinates of its cell (0, 0, 0), and on each axis the
+/// halo layers of a rank's box (parallel/decomposition.hpp; 0: the axis is not cut, and wraps
+/// periodically). The walls are evaluated at global coordinates, so a rank's box sees the same
+/// wall distances, bit for bit, as the whole box; a link that would wrap across a cut axis is
+/// not a link (the cell there is a neighbour rank's, in the halo).
+struct BoxPlacement {
+  std::array<int, 3> origin{0, 0, 0};
+  std::array<int, 3> halo{0, 0, 0};
+  std::array<int, 3> extent{0, 0, 0};  ///< the global box, to wrap a halo cell's coordinates (0: no wrap)
+  /// Global coordinates of local cell (x, y, z), wrapped into the global box as the serial run
+  /// sees that cell.
+  Vec3 global(int x, int y, int z) const {
+    const int l[3] = {x, y, z};
+    int gc[3];
+    for (int a = 0; a < 3; ++a) {
+      const std::size_t s = std::size_t(a);
+      gc[a] = l[a] + origin[s];
+      if (extent[s] > 0) gc[a] = Grid::wrap(gc[a], extent[s]);
+    }
+    return Vec3(gc[0], gc[1], gc[2]);
+  }
+  bool inside(const Grid& g, int x, int y, int z) const {
+    const int l[3] = {x, y, z}, n[3] = {g.nx, g.ny, g.nz};
+    for (int a = 0; a < 3; ++a)
+      if (halo[std::size_t(a)] > 0 && (l[a] < 0 || l[a] >= n[a])) return false;
+    return true;
+  }
+  bool owns(const Grid& g, int x, int y, int z) const {
+    const int l[3] = {x, y, z}, n[3] = {g.nx, g.ny, g.nz};
+    for (int a = 0; a < 3; ++a) {
+      const int h = halo[std::size_t(a)];
+      if (l[a] < h || l[a] >= n[a] - h) return false;
+    }
+    return true;
+  }
+  bool whole() const { return halo[0] == 0 && halo[1] == 0 && halo[2] == 0; }
 };
 
 /// Sets the moving-wall reference density of every boundary cell from the populations as they are
@@ -60,12 +102,12 @@ void set_reference_density(LinkList& list, DensityOf density_of) {
 }
 
 /// Flag every cell whose centre is inside a wall (any SDF < 0) as kWall, the rest as kFluid.
-inline void flag_walls(const Walls& walls, FlagField& flags) {
+inline void flag_walls(const Walls& walls, FlagField& flags, const BoxPlacement& box = {}) {
   const Grid& g = flags.grid();
   for (int z = 0; z < g.nz; ++z)
     for (int y = 0; y < g.ny; ++y)
       for (int x = 0; x < g.nx; ++x) {
-        const Vec3 p(x, y, z);
+        const Vec3 p = box.global(x, y, z);
         bool solid = false;
         for (const auto& w : walls) solid = solid || w.sdf(p) < 0.0;
         flags[g.index(x, y, z)] = solid ? kWall : kFluid;
@@ -83,7 +125,8 @@ inline double wall_fraction(const std::function<double(const Vec3&)>& sdf, const
   return 0.5 * (lo + hi);
 }
 
-inline LinkList build_links(const Walls& walls, const FlagField& flags, WallScheme scheme) {
+inline LinkList build_links(const Walls& walls, const FlagField& flags, WallScheme scheme,
+                            const BoxPlacement& box = {}) {
   using L = D3Q19;
   const Grid& g = flags.grid();
   LinkList out;
@@ -96,9 +139,10 @@ inline LinkList build_links(const Walls& walls, const FlagField& flags, WallSche
         const std::size_t first = out.links.size();
         for (int j = 1; j < L::Q; ++j) {
           const auto& c = L::c[j];
+          if (!box.inside(g, x + c[0], y + c[1], z + c[2])) continue;
           const index_t nb = g.neighbour(x, y, z, c[0], c[1], c[2]);
           if (!flags.is_wall(nb)) continue;
-          const Vec3 a(x, y, z), cv(c[0], c[1], c[2]);
+          const Vec3 a = box.global(x, y, z), cv(c[0], c[1], c[2]);
           // The surface that cuts the link first is the wall this link sees.
           double q = 1.0;
           const WallSurface* hit = nullptr;
@@ -112,13 +156,15 @@ inline LinkList build_links(const Walls& walls, const FlagField& flags, WallSche
           const int i = L::opposite(j);
           const double cu = L::c[i][0] * u.x() + L::c[i][1] * u.y() + L::c[i][2] * u.z();
           const index_t ff = g.neighbour(x, y, z, -c[0], -c[1], -c[2]);
-          WallLink link{nb, flags.is_wall(ff) ? -1 : ff, scheme == WallScheme::kHalfWay ? 0.5 : q, cu, std::int8_t(j)};
-          if (link.q < 0.5 && link.second_fluid < 0) ++out.fallbacks;
+          const bool ff_fluid = box.inside(g, x - c[0], y - c[1], z - c[2]) && !flags.is_wall(ff);
+          WallLink link{nb, ff_fluid ? ff : -1, scheme == WallScheme::kHalfWay ? 0.5 : q, cu, std::int8_t(j)};
+          if (link.q < 0.5 && link.second_fluid < 0 && box.owns(g, x, y, z)) ++out.fallbacks;
           out.links.push_back(link);
         }
         if (out.links.size() > first) {
           out.cells.push_back(n);
           out.offsets.push_back(index_t(out.links.size()));
+          if (!box.whole()) out.counted.push_back(box.owns(g, x, y, z) ? 1 : 0);
         }
       }
   return out;

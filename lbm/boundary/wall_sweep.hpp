@@ -36,6 +36,7 @@
 #include <vector>
 
 #include "lbm/boundary/link_list.hpp"
+#include "lbm/core/exact_sum.hpp"
 #include "lbm/core/types.hpp"
 #include "lbm/field/flag_field.hpp"
 #include "lbm/field/pdf_field.hpp"
@@ -133,10 +134,10 @@ inline T returned_population(const Pdf& f, index_t x, const WallLink& link, T rh
 /// boundary cell, resized here) receives the mass each cell gets back minus what it sent. With
 /// `flags` (a free surface) gas cells are skipped and only fluid cells count in the imbalance: an
 /// interface cell's mass is tracked apart from its populations. Returns the net mass the walls add
-/// to the fluid cells in this step.
+/// to the fluid cells in this step (of the counted cells, summed exactly; also in `exact`).
 template <class Pdf, Real T = typename Pdf::value_type>
 double apply_walls(const LinkList& list, Pdf& f, double speed, const double accel[3], std::vector<double>& imbalance,
-                   const FlagField* flags = nullptr) {
+                   const FlagField* flags = nullptr, ExactSum* exact = nullptr) {
   using L = D3Q19;
   const auto ncells = static_cast<std::ptrdiff_t>(list.cells.size());
   imbalance.resize(list.cells.size());
@@ -157,9 +158,13 @@ double apply_walls(const LinkList& list, Pdf& f, double speed, const double acce
     }
     imbalance[std::size_t(k)] = (!flags || flags->is_fluid(x)) ? net : 0.0;
   }
-  double total = 0;
-  for (double v : imbalance) total += v;  // serial: independent of the thread count
-  return total;
+  // An exact sum (core/exact_sum.hpp): the same for any thread count and any split of the box
+  // over ranks; only the cells a rank owns count (LinkList::counted).
+  ExactSum total;
+  for (std::size_t k = 0; k < imbalance.size(); ++k)
+    if (list.counted.empty() || list.counted[k]) total.add(imbalance[k]);
+  if (exact) *exact = total;
+  return total.value();
 }
 
 }  // namespace lbm

@@ -23,9 +23,11 @@
 #include <cstddef>
 #include <vector>
 
+#include "lbm/boundary/link_list.hpp"
 #include "lbm/boundary/wall_sweep.hpp"
 #include "lbm/collision/equilibrium.hpp"
 #include "lbm/collision/moments.hpp"
+#include "lbm/core/exact_sum.hpp"
 #include "lbm/field/cell_loops.hpp"
 #include "lbm/field/flag_field.hpp"
 #include "lbm/field/pdf_field.hpp"
@@ -53,7 +55,8 @@ void select_cells(const std::vector<index_t>& list, std::vector<index_t>& out, K
 /// mass is its density (FreeSurfaceSolver::mass), which is not stored.
 template <Real T>
 ConversionCounts convert_cells(PdfField<T>& f, FlagField& flags, FreeSurfaceFields<T>& fs,
-                               const FreeSurfaceParams& params, const double accel[3]) {
+                               const FreeSurfaceParams& params, const double accel[3], const BoxPlacement& box = {},
+                               const GlobalSum* global = nullptr) {
   using L = D3Q19;
   const Grid& g = f.grid();
   auto& conv = fs.conv;
@@ -89,8 +92,30 @@ ConversionCounts convert_cells(PdfField<T>& f, FlagField& flags, FreeSurfaceFiel
   auto& marked = fs.marked;
   detail::select_cells(surface, marked, [&](index_t n) { return conv[std::size_t(n)] != kKeep; });
   ConversionCounts counts;
+  // The pool of isolated cells is shared by every interface cell of the whole box: on a rank's
+  // box (parallel/) its sums are over the owned cells, then over the ranks, on every step.
+  auto owned = [&](index_t n) {
+    if (box.whole()) return true;
+    const auto [x, y, z] = g.coords(n);
+    return box.owns(g, x, y, z);
+  };
   if (marked.empty()) {  // the common step: nothing converts, the fills follow the masses
-    for_each_listed(surface, update_fill);
+    double pool_share = 0;
+    if (global) {
+      std::int64_t kept_interface = 0;
+      for (index_t n : surface) kept_interface += owned(n);
+      ExactSum sums[1];
+      std::int64_t c[2] = {0, kept_interface};
+      (*global)(sums, c);
+      if (c[0] && c[1]) pool_share = sums[0].value() / double(c[1]);
+    }
+    if (pool_share != 0.0)
+      for_each_listed(surface, [&](index_t n) {
+        fs.mass[std::size_t(n)] += pool_share;
+        update_fill(n);
+      });
+    else
+      for_each_listed(surface, update_fill);
     return counts;
   }
   // The touched cells: the marked cells and their neighbours, each once, in a fixed order.
@@ -165,15 +190,21 @@ ConversionCounts convert_cells(PdfField<T>& f, FlagField& flags, FreeSurfaceFiel
     fs.share[std::size_t(n)] = excess / receivers;
   });
   // The pool of isolated cells, and the interface cells that will share it (serial: thread-independent).
-  double pool = 0;
-  std::int64_t interface_after = 0, isolated = 0;
+  ExactSum pool_sum[1];
+  std::int64_t isolated_after[2] = {0, 0};  // isolated cells, interface cells after the step
+  std::int64_t &isolated = isolated_after[0], &interface_after = isolated_after[1];
   for (index_t n : surface) {
+    if (!owned(n)) continue;
     const std::uint8_t c = conv[std::size_t(n)];
-    if (c == kIsolatedToGas) pool += fs.mass[std::size_t(n)], ++isolated;
+    if (c == kIsolatedToGas) pool_sum[0].add(fs.mass[std::size_t(n)]), ++isolated;
     interface_after += c == kKeep;  // a kept interface cell (a filling one becomes fluid)
   }
   for (index_t n : near)
-    interface_after += conv[std::size_t(n)] == kGasToInterface || conv[std::size_t(n)] == kFluidToInterface;
+    interface_after +=
+        owned(n) && (conv[std::size_t(n)] == kGasToInterface || conv[std::size_t(n)] == kFluidToInterface);
+  const std::int64_t isolated_here = isolated;  // the owned ones (counts are of a rank's own cells)
+  if (global) (*global)(pool_sum, isolated_after);
+  double pool = pool_sum[0].value();
   if (isolated && interface_after == 0) {  // nobody to take it: the droplets stay
     for (index_t n : marked)
       if (conv[std::size_t(n)] == kIsolatedToGas) conv[std::size_t(n)] = kKeep;
@@ -185,19 +216,20 @@ ConversionCounts convert_cells(PdfField<T>& f, FlagField& flags, FreeSurfaceFiel
   const bool track = fs.changed_at.size() > 0;
   for (index_t n : near) {
     const std::uint8_t c = conv[std::size_t(n)];
+    const int own = c == kKeep && !(flags[n] & kInterface) ? 0 : int(owned(n));  // counted (a rank's own cells)
     if (track && c != kKeep) {
       std::int32_t& last = fs.changed_at[std::size_t(n)];
-      counts.flicker += fs.step - last <= kFlickerWindow;
+      counts.flicker += own && fs.step - last <= kFlickerWindow;
       last = fs.step;
     }
-    if (c == kInterfaceToFluid) flags[n] = kFluid, ++counts.to_fluid;
-    if (c == kInterfaceToGas || c == kIsolatedToGas) flags[n] = kGas, ++counts.to_gas;
-    if (c == kGasToInterface) flags[n] = kInterface, fs.mass[std::size_t(n)] = 0.0, ++counts.from_gas;
-    if (c == kFluidToInterface) flags[n] = kInterface, ++counts.from_fluid;
-    if (c == kKeep && (flags[n] & kInterface) && !after[std::size_t(n)]) ++kept;  // an undone emptying
+    if (c == kInterfaceToFluid) flags[n] = kFluid, counts.to_fluid += own;
+    if (c == kInterfaceToGas || c == kIsolatedToGas) flags[n] = kGas, counts.to_gas += own;
+    if (c == kGasToInterface) flags[n] = kInterface, fs.mass[std::size_t(n)] = 0.0, counts.from_gas += own;
+    if (c == kFluidToInterface) flags[n] = kInterface, counts.from_fluid += own;
+    if (c == kKeep && (flags[n] & kInterface) && !after[std::size_t(n)]) kept += own;  // an undone emptying
   }
   counts.kept_for_mass = kept;
-  counts.isolated = isolated;
+  counts.isolated = isolated ? isolated_here : 0;
   const double pool_share = isolated ? pool / double(interface_after) : 0.0;
   for_each_listed(near, [&](index_t n) {
     const std::uint8_t fl = flags[n], c = conv[std::size_t(n)];

@@ -65,14 +65,15 @@ struct LiquidScan {
 };
 
 /// One serial pass over the active cells (liquid and the gas next to it), in index order: the
-/// figures do not depend on the thread count. It stops at the first non-finite value.
-template <class Solver>
-LiquidScan scan_liquid(const Solver& s) {
+/// figures do not depend on the thread count. It stops at the first non-finite value. `counted`
+/// (a rank's owned cells, run/ranks.hpp) says which cells are scanned.
+template <class Solver, class Counted>
+LiquidScan scan_liquid(const Solver& s, Counted counted) {
   LiquidScan r;
   const Grid& g = s.grid();
   const auto& flags = s.flags();
   s.surface().active.for_each_serial([&](index_t n) {
-    if (!r.finite || !flags.is_liquid(n)) return;
+    if (!r.finite || !flags.is_liquid(n) || !counted(n)) return;
     const Macro m = s.macro(n);
     const double v2 = m.ux * m.ux + m.uy * m.uy + m.uz * m.uz;
     if (!std::isfinite(m.rho) || !std::isfinite(v2) || !std::isfinite(s.mass(n))) {
@@ -99,6 +100,10 @@ LiquidScan scan_liquid(const Solver& s) {
     }
   });
   return r;
+}
+template <class Solver>
+LiquidScan scan_liquid(const Solver& s) {
+  return scan_liquid(s, [](index_t) { return true; });
 }
 
 /// Kinetic energy sum (1/2) m |u|^2 over the liquid (lattice units).

@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <utility>
 
 #include "lbm/boundary/link_list.hpp"
 #include "lbm/boundary/momentum_exchange.hpp"
@@ -49,8 +50,8 @@ class FreeSurfaceSolver {
         flags_(setup.grid),
         a_(setup.grid),
         b_(setup.grid) {
-    flag_walls(setup.walls, flags_);
-    links_ = build_links(setup.walls, flags_, setup.wall_scheme);
+    flag_walls(setup.walls, flags_, setup.placement);
+    links_ = build_links(setup.walls, flags_, setup.wall_scheme, setup.placement);
     const std::size_t n = std::size_t(setup.grid.size());
     fields_.mass = AlignedBuffer<double>(n, 0.0);
     fields_.fill = AlignedBuffer<T>(n, T(0));
@@ -109,7 +110,8 @@ class FreeSurfaceSolver {
     };
     const auto a = accel();
     const double* accel = a.data();
-    const double wall_mass = apply_walls(links_, a_, wall_speed_, accel, imbalance_, &flags_);
+    ExactSum wall_mass;
+    apply_walls(links_, a_, wall_speed_, accel, imbalance_, &flags_, &wall_mass);
     lap(times_.walls);
     list_interface_cells(flags_, fields_);
     exchange_mass(a_, flags_, fields_);
@@ -117,8 +119,9 @@ class FreeSurfaceSolver {
     reconstruct_from_gas(a_, flags_, fields_, accel);
     lap(times_.gas_reconstruction);
     KernelParams params = setup_.kernel;
-    const index_t fluid = count_fluid();
-    params.rest_shift = (setup_.conserve_mass && fluid > 0) ? wall_mass / double(fluid) : 0.0;
+    std::int64_t fluid = count_fluid();
+    if (global_sum_) global_sum_({&wall_mass, 1}, {&fluid, 1});  // a rank's box: the sums over every rank
+    params.rest_shift = (setup_.conserve_mass && fluid > 0) ? wall_mass.value() / double(fluid) : 0.0;
     T* tau = tau_.size() ? tau_.data() : nullptr;
     StepOutputs<T> out = outputs_;
     if (tau) out.tau = tau;
@@ -132,7 +135,8 @@ class FreeSurfaceSolver {
     a_.swap(b_);
     lap(times_.stream_collide);
     fields_.step = std::int32_t(steps_);
-    conversions_ = convert_cells(a_, flags_, fields_, fs_params_, accel);
+    conversions_ =
+        convert_cells(a_, flags_, fields_, fs_params_, accel, setup_.placement, global_sum_ ? &global_sum_ : nullptr);
     lap(times_.conversions);
     fields_.active.update(flags_);
     lap(times_.active_rows);
@@ -142,13 +146,30 @@ class FreeSurfaceSolver {
     for (long k = 0; k < n; ++k) step();
   }
 
-  /// Total mass: fluid cells' density plus interface cells' mass (kept in double; summed serially
-  /// in a fixed order, so it does not depend on the number of threads).
-  double total_mass() const {
-    double sum = 0;
-    fields_.active.for_each_serial([&](index_t n) { sum += mass(n); });
+  /// Total mass: fluid cells' density plus interface cells' mass of the owned cells, summed
+  /// exactly (core/exact_sum.hpp), so it depends neither on the number of threads nor, once the
+  /// ranks' sums are added, on the split of the box (owned_mass()).
+  double total_mass() const { return owned_mass().value(); }
+  ExactSum owned_mass() const {
+    ExactSum sum;
+    const Grid& g = setup_.grid;
+    const BoxPlacement& box = setup_.placement;
+    const ActiveRows& rows = fields_.active;
+    for (int r = 0; r < rows.rows(); ++r) {
+      if (!box.owns(g, box.halo[0], r % g.ny, r / g.ny)) continue;
+      for (int x = rows.lo(r); x <= rows.hi(r); ++x) sum.add(mass(index_t(r) * g.nx + x));
+    }
     return sum;
   }
+
+  /// On a rank's box: called twice per step, with the walls' net mass and the fluid cells, then
+  /// with the isolated cells' pool and counts (free_surface/cell_conversion.hpp), each summed
+  /// over the owned cells; it must make them the sums over every rank (parallel/distributed.hpp).
+  void set_global_sum(GlobalSum f) { global_sum_ = std::move(f); }
+  /// On a rank's box, after its halo was overwritten by the neighbours' cells: the active rows
+  /// are rebuilt, as after a checkpoint is loaded (which continues bit for bit).
+  void halo_loaded() { fields_.active.rebuild(flags_); }
+  const SolverSetup& setup() const { return setup_; }
   /// Mass of a cell: its density if fluid, its tracked mass m if interface, 0 otherwise.
   double mass(index_t n) const {
     if (flags_.is_fluid(n)) return cell_density_double(a_, n);
@@ -247,13 +268,17 @@ class FreeSurfaceSolver {
   }
 
  private:
-  index_t count_fluid() const {
-    index_t fluid = 0;
+  /// Fluid cells among the owned ones.
+  std::int64_t count_fluid() const {
+    std::int64_t fluid = 0;
     const Grid& g = setup_.grid;
     const ActiveRows& rows = fields_.active;
+    const BoxPlacement& box = setup_.placement;
 #pragma omp parallel for schedule(static) reduction(+ : fluid) if (g.size() > 4096)
-    for (int r = 0; r < rows.rows(); ++r)
+    for (int r = 0; r < rows.rows(); ++r) {
+      if (!box.owns(g, box.halo[0], r % g.ny, r / g.ny)) continue;
       for (int x = rows.lo(r); x <= rows.hi(r); ++x) fluid += flags_.is_fluid(index_t(r) * g.nx + x);
+    }
     return fluid;
   }
   std::array<double, 3> accel() const { return {setup_.kernel.ax, setup_.kernel.ay, setup_.kernel.az}; }
@@ -274,6 +299,7 @@ class FreeSurfaceSolver {
   StageTimes times_{};
   double wall_speed_ = 1.0;
   long steps_ = 0;
+  GlobalSum global_sum_;
 };
 
 }  // namespace lbm

@@ -93,9 +93,15 @@ TEST(DrumRegimes, CascadingAtFroude0p17FlowsWithACurvedSurface) {
 }
 
 TEST(DrumRegimes, CataractingAtFroude0p79) {
+  // Grains are thrown: 2.5-4.6 % of them in free flight at the end (cascading at Fr 0.17: 0.6 %).
+  // The regime's name is not asserted: its rule is free flight > 3 %, and this quick run's last
+  // snapshot sits on that threshold. With omega changed by 1e-11 (relative) it reads cataracting,
+  // cascading or slumping, before and after the exact sums of the MPI work alike (docs/drum.md).
   const Result r = run_case("fill30_omega8.81");
   ASSERT_EQ(r.rc, 0);
-  EXPECT_EQ(r.text("regime"), "cataracting");
+  EXPECT_GT(r.number("free_flight"), 0.02);
+  EXPECT_NE(r.text("regime"), "rolling");
+  EXPECT_NE(r.text("regime"), "centrifuging");
   EXPECT_LT(r.number("mass_drift_rel"), 1e-10);
 }
 
