@@ -12,6 +12,7 @@ endif()
 option(LBM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(LBM_NATIVE "Tune for the build machine (-march=native)" ON)
 option(LBM_BUILD_TESTS "Build the test suite" ON)
+option(LBM_MPI "Build with MPI (parallel/) if CMake finds it; without it lbm_drum runs on one rank" ON)
 
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -20,6 +21,9 @@ find_package(VTK 9 REQUIRED COMPONENTS IOXML CommonCore CommonDataModel)
 find_package(tomlplusplus REQUIRED)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
+if(LBM_MPI)
+  find_package(MPI COMPONENTS CXX)
+endif()
 
 add_compile_options(-Wall -Wextra)
 # std::sqrt must not set errno, or the rheology kernels do not vectorise (docs/performance.md).

@@ -14,7 +14,7 @@ CTEST_JOBS ?= $(JOBS)
 
 DEB_PACKAGES := build-essential cmake git pkg-config libeigen3-dev libhdf5-dev libvtk9-dev \
   libtomlplusplus-dev libcli11-dev libfmt-dev libgtest-dev clang-format clang libclang-rt-14-dev \
-  python3-numpy python3-matplotlib python3-vtk9 python3-h5py openfoam
+  python3-numpy python3-matplotlib python3-vtk9 python3-h5py openfoam libopenmpi-dev openmpi-bin
 
 .PHONY: all deps build run test quick stability sanitize fuzz format format-check clean
 

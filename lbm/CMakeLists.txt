@@ -14,6 +14,7 @@ add_library(lbm STATIC
   io/vti_writer.cpp
   io/checkpoint.cpp
   io/atomic_file.cpp
+  parallel/communicator.cpp
 )
 add_library(lbm::lbm ALIAS lbm)
 target_include_directories(lbm PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
@@ -21,3 +22,7 @@ target_link_libraries(lbm PUBLIC OpenMP::OpenMP_CXX Eigen3::Eigen fmt::fmt tomlp
 target_include_directories(lbm PRIVATE ${HDF5_INCLUDE_DIRS})
 target_link_libraries(lbm PRIVATE ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES})
 target_compile_definitions(lbm PUBLIC LBM_VERSION="${PROJECT_VERSION}" LBM_GIT_HASH="${LBM_GIT_HASH}")
+if(MPI_CXX_FOUND)
+  target_link_libraries(lbm PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(lbm PUBLIC LBM_HAVE_MPI=1)
+endif()

@@ -21,6 +21,7 @@ lbm_test(test_boundary quick unit/boundary_test.cpp)
 lbm_test(test_kernel quick unit/kernel_test.cpp)
 lbm_test(test_fast_kernel quick unit/fast_kernel_test.cpp)
 lbm_test(test_case quick unit/case_test.cpp)
+lbm_test(test_parallel quick unit/parallel_test.cpp)
 
 lbm_test(test_poiseuille quick verification/poiseuille_test.cpp)
 lbm_test(test_shear_wave quick verification/shear_wave_test.cpp)
@@ -136,4 +137,28 @@ if(NOT LBM_SANITIZE)
                 ${precision} colour_gradient)
   endforeach()
   script_test(Reliability.incompatible_checkpoint reliability 300 ${dir}/interrupt.py incompatible)
+endif()
+
+# MPI (parallel/, docs/scaling.md), label `mpi`: the solver on 1, 2 and 4 ranks against the serial
+# run, bit for bit. Built when CMake found MPI; on one rank without a launcher too.
+if(MPI_CXX_FOUND AND NOT LBM_SANITIZE)
+  add_executable(test_mpi mpi/decomposition_test.cpp)
+  target_link_libraries(test_mpi PRIVATE lbm::lbm GTest::gtest)
+  # Each rank count runs the tests that are its own: the 2-rank run writes the checkpoint that
+  # the 1- and 4-rank runs continue; one rank has no cut to make too narrow.
+  set(write Decomposition.CheckpointWrittenOnTwoRanks)
+  set(restart Decomposition.RestartFromTwoRanksIsBitIdentical)
+  add_test(NAME MPI.one_rank COMMAND test_mpi --gtest_filter=-${write}:Decomposition.TooNarrowAHaloBreaksTheIdentity)
+  set(filter_2 -${restart})
+  set(filter_4 -${write})
+  foreach(np 2 4)
+    add_test(NAME MPI.np${np} COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${np}
+             ${MPIEXEC_PREFLAGS} $<TARGET_FILE:test_mpi> ${MPIEXEC_POSTFLAGS} --gtest_filter=${filter_${np}})
+  endforeach()
+  set_tests_properties(MPI.one_rank MPI.np2 MPI.np4 PROPERTIES LABELS mpi TIMEOUT 900
+    ENVIRONMENT "LBM_MPI_DIR=${CMAKE_CURRENT_BINARY_DIR};OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
+  set_tests_properties(MPI.np4 PROPERTIES PROCESSORS 2)
+  # MPI.np2 writes the checkpoint that the 1- and 4-rank runs continue (restart across rank counts).
+  set_tests_properties(MPI.np2 PROPERTIES FIXTURES_SETUP mpi_checkpoint)
+  set_tests_properties(MPI.one_rank MPI.np4 PROPERTIES FIXTURES_REQUIRED mpi_checkpoint)
 endif()

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <map>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace lbm::io {
@@ -38,6 +39,17 @@ struct Checkpoint {
   const std::string& text(const std::string& name) const;
   std::string source;  ///< the file it was read from (for messages)
 };
+
+/// The array `name` of element type V (double, float, or std::uint8_t); throws as the accessors.
+template <class V>
+const std::vector<V>& array_of(const Checkpoint& c, const std::string& name) {
+  if constexpr (std::is_same_v<V, double>)
+    return c.doubles(name);
+  else if constexpr (std::is_same_v<V, float>)
+    return c.floats(name);
+  else
+    return c.bytes(name);
+}
 
 /// Writes `path` atomically (path + ".tmp", then rename); throws lbm::Error naming the file.
 void write_checkpoint(const std::string& path, const Checkpoint& c);

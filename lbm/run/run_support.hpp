@@ -105,12 +105,7 @@ void load_state(const io::Checkpoint& c, Solver& s, const std::function<void(con
                std::to_string(n));
       std::copy(v.begin(), v.end(), data);
     };
-    if constexpr (std::is_same_v<V, double>)
-      load(c.doubles(name));
-    else if constexpr (std::is_same_v<V, float>)
-      load(c.floats(name));
-    else
-      load(c.bytes(name));
+    load(io::array_of<V>(c, name));
   });
 }
 
