@@ -4,7 +4,9 @@
 //   lbm_bench [--json FILE] [--size N] [--threads N] [--precision float|double|both] [--model NAME]
 //
 // Models: trt and trt_mu_i (the single-phase kernels), drum and drum_ref (the free-surface drum of
-// the default case, optimised and reference kernel), colour_gradient (the two-phase model).
+// the default case, optimised and reference kernel), colour_gradient (the two-phase model);
+// drum_mpi (the drum with end walls on the MPI ranks lbm_bench runs on: mpirun -np N lbm_bench
+// --model drum_mpi; docs/scaling.md), run alone.
 //
 // MLUPS counts every cell of the box; bytes_per_cell is the minimum memory traffic of one cell update
 // of that variant (the STREAM convention: what the kernel must read and write, no write-allocate), and
@@ -26,8 +28,11 @@
 #include "lbm/case/case.hpp"
 #include "lbm/core/aligned_buffer.hpp"
 #include "lbm/io/atomic_file.hpp"
+#include "lbm/parallel/communicator.hpp"
+#include "lbm/parallel/distributed.hpp"
 #include "lbm/rheology/mu_i.hpp"
 #include "lbm/rheology/newtonian.hpp"
+#include "lbm/run/ranks.hpp"
 #include "lbm/scene/scene.hpp"
 #include "lbm/solver/colour_gradient_solver.hpp"
 #include "lbm/solver/lattice_solver.hpp"
@@ -173,9 +178,63 @@ Result bench_colour_gradient(int nx, int ny, int nz, int repeat, double ratio) {
   return res;
 }
 
+/// The free-surface drum with end walls (fill 0.3, rolling, mu(I)), nx - 4 cells across and nz
+/// axially, on the MPI ranks lbm_bench was started on (one without mpirun): the step, the halo
+/// exchange, the bytes each rank sends per step, the cells each rank computes against those it
+/// owns (docs/scaling.md). Printed by the root; the figures of the slowest rank.
+template <class T>
+int bench_distributed(int nx, int nz, int steps, const std::string& json) {
+  namespace par = lbm::parallel;
+  const par::Communicator& comm = par::Session::world();
+  const double across = nx - 4, dx = 0.2 / across;
+  const lbm::Case c =
+      lbm::Case::load(std::nullopt, {fmt::format("numerics.cells_across={}", int(across)),
+                                     fmt::format("drum.length={:.17g}", nz * dx), "drum.axial=\"walls\"",
+                                     std::string("numerics.precision=") + (sizeof(T) == 8 ? "double" : "float")});
+  const lbm::Scene sc = lbm::build_scene(c);
+  const par::Block b = lbm::run::rank_block(sc, comm);
+  par::Distributed<lbm::FreeSurfaceSolver<T, lbm::TRT, lbm::MuI>> d(sc.setup, b, comm, lbm::TRT{}, sc.mu_i_params);
+  d.initialise(sc.initial);
+  d.run(std::max(1, steps / 10));  // warm-up
+  comm.barrier();
+  const double e0 = d.exchange_seconds(), r0 = d.rows_seconds();
+  const std::size_t bytes0 = comm.bytes_sent();
+  const auto t0 = Clock::now();
+  d.run(steps);
+  comm.barrier();
+  const double wall = seconds_since(t0), exch = comm.max(d.exchange_seconds() - e0),
+               exch_min = comm.min(d.exchange_seconds() - e0), rows = comm.max(d.rows_seconds() - r0);
+  const double sent = comm.max(double(comm.bytes_sent() - bytes0) / steps);
+  const double owned = double(b.owned_n[0]) * b.owned_n[1] * b.owned_n[2];
+  const double box = double(d.solver().grid().size());
+  const double redundancy = comm.max(box / owned);
+  const lbm::Grid& g = sc.setup.grid;
+  if (comm.root()) {
+    const double mlups = double(g.size()) * steps / wall / 1e6;
+    fmt::print(
+        "drum_mpi {}: {} x {} x {} cells, {} ranks cut {} x {} (y x z), halo {}, {} OpenMP threads per rank: {:.3f} "
+        "ms/step, {:.2f} MLUPS; exchange {:.1f} % of the step (the rank that waits most; {:.1f} % the one that waits "
+        "least; of it the active rows' rebuild {:.1f} %); {:.3f} MB sent per rank per step; "
+        "box / owned cells {:.3f} (slowest rank)\n",
+        sizeof(T) == 8 ? "double" : "float", g.nx, g.ny, g.nz, comm.size(), b.dims[1], b.dims[2], b.width,
+        omp_get_max_threads(), 1e3 * wall / steps, mlups, 100 * exch / wall, 100 * exch_min / wall, 100 * rows / wall,
+        sent / 1e6, redundancy);
+    if (!json.empty())
+      lbm::write_file_atomic(
+          json, fmt::format("{{\"model\": \"drum_mpi\", \"precision\": \"{}\", \"cells\": {}, \"ranks\": {}, "
+                            "\"dims\": [1, {}, {}], \"halo\": {}, \"threads\": {}, \"step_s\": {:.6g}, "
+                            "\"mlups\": {:.4f}, \"exchange_fraction\": {:.4f}, \"bytes_per_rank_step\": {:.0f}, "
+                            "\"box_over_owned\": {:.4f}}}\n",
+                            sizeof(T) == 8 ? "double" : "float", g.size(), comm.size(), b.dims[1], b.dims[2], b.width,
+                            omp_get_max_threads(), wall / steps, mlups, exch / wall, sent, redundancy));
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  lbm::parallel::Session mpi;
   CLI::App app{"lbm_bench: memory bandwidth and kernel throughput in one run"};
   std::string json, precision = "both", model = "all";
   int size = 96, length = 0, threads = 0, repeat = 5;
@@ -190,8 +249,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--model", model,
                  "trt, trt_mu_i, drum, drum_ref (the drum with the reference kernel), colour_gradient, "
-                 "cg_ratio10 (the colour gradient at density ratio 10) or all")
-      ->check(CLI::IsMember({"trt", "trt_mu_i", "drum", "drum_ref", "colour_gradient", "cg_ratio10", "all"}))
+                 "cg_ratio10 (the colour gradient at density ratio 10), all, or drum_mpi (the drum with end walls "
+                 "on the MPI ranks lbm_bench runs on, alone)")
+      ->check(
+          CLI::IsMember({"trt", "trt_mu_i", "drum", "drum_ref", "colour_gradient", "cg_ratio10", "all", "drum_mpi"}))
       ->capture_default_str();
   app.add_option("--repeat", repeat, "timed repetitions (the best counts)")
       ->check(CLI::Range(1, 100))
@@ -206,6 +267,12 @@ int main(int argc, char** argv) {
   }
   if (threads > 0) omp_set_num_threads(threads);
   threads = omp_get_max_threads();
+  if (model == "drum_mpi") {
+    if (length == 0) length = size;
+    const int steps = std::max(20, int(2e7 / (double(size) * size * length)));
+    return precision == "float" ? bench_distributed<float>(size, length, steps, json)
+                                : bench_distributed<double>(size, length, steps, json);
+  }
 
   const double triad = stream_triad(triad_mib, repeat);
   fmt::print("lbm_bench: {} threads, STREAM triad {:.1f} GB/s (3 x {} MiB, best of {})\n", threads, triad, triad_mib,

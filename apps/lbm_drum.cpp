@@ -11,12 +11,17 @@
 
 #include "lbm/case/case.hpp"
 #include "lbm/core/error.hpp"
+#include "lbm/parallel/communicator.hpp"
 #include "lbm/run/runner.hpp"
 #include "lbm/scene/scene.hpp"
 
 namespace fs = std::filesystem;
 
 int main(int argc, char** argv) {
+  // Under mpirun every rank runs this; the root (rank 0) alone prints and writes (docs/scaling.md).
+  lbm::parallel::Session mpi;
+  const lbm::parallel::Communicator& world = lbm::parallel::Session::world();
+  const bool root = world.root();
   CLI::App app{"lbm_drum: lattice-Boltzmann simulator of dense granular flow (rotating drums, inclines, collapses)"};
   std::string case_file, out = "out/default", restart;
   std::vector<std::string> sets;
@@ -35,12 +40,12 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);  // --help
-    fmt::print(stderr, "lbm_drum: {}\nRun lbm_drum --help for the options. Nothing was written.\n", e.what());
+    if (e.get_exit_code() == 0) return root ? app.exit(e) : 0;  // --help
+    if (root) fmt::print(stderr, "lbm_drum: {}\nRun lbm_drum --help for the options. Nothing was written.\n", e.what());
     return 2;
   }
   if (print_default) {
-    fmt::print("{}", lbm::default_case_text());
+    if (root) fmt::print("{}", lbm::default_case_text());
     return 0;
   }
   if (threads > 0) omp_set_num_threads(threads);
@@ -54,28 +59,35 @@ int main(int argc, char** argv) {
     if (!restart.empty()) {
       // The run continues in the directory that holds the checkpoint, unless --out says otherwise.
       const fs::path dir = out_option->count() ? fs::path(out) : fs::path(restart).parent_path().parent_path();
-      return lbm::run_scene(c, scene, {dir, quiet, command_line, restart});
+      return lbm::run_scene(c, scene, {dir, quiet || !root, command_line, restart});
     }
     const fs::path dir(out);
-    if (fs::exists(dir) && !fs::is_empty(dir)) {
+    // The root alone looks at and clears the output directory; the others take its verdict.
+    std::int64_t verdict = 0;
+    if (root && fs::exists(dir) && !fs::is_empty(dir)) {
       if (!overwrite) {
         fmt::print(stderr,
                    "lbm_drum: output directory {} exists and is not empty; nothing was written. Use --overwrite "
                    "to replace it, or --out to choose another.\n",
                    out);
-        return 2;
+        verdict = 2;
+      } else {
+        fs::remove_all(dir);
       }
-      fs::remove_all(dir);
     }
-    return lbm::run_scene(c, scene, {dir, quiet, command_line, std::nullopt});
+    world.broadcast(&verdict, sizeof verdict);
+    if (verdict) return int(verdict);
+    return lbm::run_scene(c, scene, {dir, quiet || !root, command_line, std::nullopt});
   } catch (const lbm::CaseError& e) {
-    fmt::print(stderr, "lbm_drum: {}\nNothing was written.\n", e.what());
+    if (root) fmt::print(stderr, "lbm_drum: {}\nNothing was written.\n", e.what());
     return 2;
-  } catch (const lbm::Error& e) {
-    fmt::print(stderr, "lbm_drum: {}\n", e.what());
-    return 1;
   } catch (const std::exception& e) {
-    fmt::print(stderr, "lbm_drum: {}\n", e.what());
+    // Not an input error, which every rank finds alike: it may be this rank's alone, so it says
+    // which rank it is.
+    if (world.parallel())
+      fmt::print(stderr, "lbm_drum: rank {} of {}: {}\n", world.rank(), world.size(), e.what());
+    else
+      fmt::print(stderr, "lbm_drum: {}\n", e.what());
     return 1;
   }
 }

@@ -10,7 +10,10 @@
 #include <vtkXMLImageDataWriter.h>
 #include <vtkXMLPolyDataWriter.h>
 
+#include <fmt/format.h>
+
 #include <cstdio>
+#include <string>
 
 #include "lbm/core/error.hpp"
 #include "lbm/io/atomic_file.hpp"
@@ -27,13 +30,15 @@ void write_atomic(Writer& writer, const std::string& path, const char* what) {
 }
 }  // namespace
 
-void write_vti(const std::string& path, const ImageGeometry& g, const std::vector<CellArray>& arrays) {
+namespace {
+void write_image(const std::string& path, const ImageGeometry& g, const PieceExtent& e,
+                 const std::vector<CellArray>& arrays) {
   vtkNew<vtkImageData> image;
   // Cell data: the image has one more point than cells along each axis.
-  image->SetDimensions(g.nx + 1, g.ny + 1, g.nz + 1);
+  image->SetExtent(e.lo[0], e.lo[0] + e.n[0], e.lo[1], e.lo[1] + e.n[1], e.lo[2], e.lo[2] + e.n[2]);
   image->SetSpacing(g.spacing, g.spacing, g.spacing);
   image->SetOrigin(g.origin[0], g.origin[1], g.origin[2]);
-  const vtkIdType cells = vtkIdType(g.nx) * g.ny * g.nz;
+  const vtkIdType cells = vtkIdType(e.n[0]) * e.n[1] * e.n[2];
   for (const CellArray& a : arrays) {
     if (vtkIdType(a.values.size()) != cells * a.components)
       throw Error("vti: array " + a.name + " has " + std::to_string(a.values.size()) + " values, expected " +
@@ -52,6 +57,37 @@ void write_vti(const std::string& path, const ImageGeometry& g, const std::vecto
   writer->SetCompressorTypeToZLib();
   writer->EncodeAppendedDataOff();
   write_atomic(writer, path, "vti");
+}
+}  // namespace
+
+void write_vti(const std::string& path, const ImageGeometry& g, const std::vector<CellArray>& arrays) {
+  write_image(path, g, PieceExtent{{0, 0, 0}, {g.nx, g.ny, g.nz}}, arrays);
+}
+
+void write_vti_piece(const std::string& path, const ImageGeometry& g, const PieceExtent& piece,
+                     const std::vector<CellArray>& arrays) {
+  write_image(path, g, piece, arrays);
+}
+
+void write_pvti(const std::string& path, const ImageGeometry& g,
+                const std::vector<std::pair<PieceExtent, std::string>>& pieces, const std::vector<CellArray>& arrays) {
+  auto extent = [](const PieceExtent& e) {
+    return fmt::format("{} {} {} {} {} {}", e.lo[0], e.lo[0] + e.n[0], e.lo[1], e.lo[1] + e.n[1], e.lo[2],
+                       e.lo[2] + e.n[2]);
+  };
+  std::string x = fmt::format(
+      "<?xml version=\"1.0\"?>\n<VTKFile type=\"PImageData\" version=\"1.0\" byte_order=\"LittleEndian\" "
+      "header_type=\"UInt64\">\n  <PImageData WholeExtent=\"{}\" GhostLevel=\"0\" Origin=\"{:.17g} {:.17g} {:.17g}\" "
+      "Spacing=\"{:.17g} {:.17g} {:.17g}\">\n    <PCellData>\n",
+      extent(PieceExtent{{0, 0, 0}, {g.nx, g.ny, g.nz}}), g.origin[0], g.origin[1], g.origin[2], g.spacing, g.spacing,
+      g.spacing);
+  for (const CellArray& a : arrays)
+    x += fmt::format("      <PDataArray type=\"Float32\" Name=\"{}\" NumberOfComponents=\"{}\"/>\n", a.name,
+                     a.components);
+  x += "    </PCellData>\n";
+  for (const auto& [e, file] : pieces) x += fmt::format("    <Piece Extent=\"{}\" Source=\"{}\"/>\n", extent(e), file);
+  x += "  </PImageData>\n</VTKFile>\n";
+  write_file_atomic(path, x);
 }
 
 void write_vtp(const std::string& path, const SurfaceMesh& mesh) {

@@ -25,6 +25,22 @@ struct ImageGeometry {
 /// Writes `path` (.vti) atomically.
 void write_vti(const std::string& path, const ImageGeometry& geometry, const std::vector<CellArray>& arrays);
 
+/// Cells [lo, lo + n) of a box (a rank's block), in the box's cell indices.
+struct PieceExtent {
+  std::array<int, 3> lo{0, 0, 0}, n{1, 1, 1};
+};
+
+/// Writes `path` (.vti) atomically: the piece `piece` of the box `geometry` (its origin and
+/// spacing; the piece's extent in the box's point indices), for a .pvti.
+void write_vti_piece(const std::string& path, const ImageGeometry& geometry, const PieceExtent& piece,
+                     const std::vector<CellArray>& arrays);
+
+/// Writes `path` (.pvti, VTK XML PImageData) atomically: the box `geometry` made of `pieces`
+/// (their extents and their files, relative to the .pvti), with the arrays of `arrays` (names and
+/// components; the values are in the pieces).
+void write_pvti(const std::string& path, const ImageGeometry& geometry,
+                const std::vector<std::pair<PieceExtent, std::string>>& pieces, const std::vector<CellArray>& arrays);
+
 /// A wall surface for ParaView: points (m) and quadrilaterals (four point indices each).
 struct SurfaceMesh {
   std::vector<std::array<double, 3>> points;

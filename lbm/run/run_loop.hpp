@@ -42,6 +42,7 @@
 #include "lbm/io/atomic_file.hpp"
 #include "lbm/io/checkpoint.hpp"
 #include "lbm/io/vti_writer.hpp"
+#include "lbm/parallel/communicator.hpp"
 #include "lbm/run/run_support.hpp"
 
 namespace lbm::run {
@@ -94,11 +95,12 @@ class RunLoop {
     std::filesystem::create_directories(r.opt_.out / "checkpoint");
     write_file_atomic(r.opt_.out / "case.resolved.toml", r.case_.resolved_toml(r.sc_.derived));
     io::write_vtp((r.opt_.out / "walls.vtp").string(), wall_mesh(r.case_, r.sc_));
-    write_file_atomic(r.opt_.out / "run_info.toml",
-                      fmt::format("version = \"{}\"\ngit_hash = \"{}\"\nthreads = {}\nprecision = \"{}\"\n"
-                                  "command_line = \"{}\"\nrestarted_from = \"{}\"\n",
-                                  LBM_VERSION, LBM_GIT_HASH, omp_get_max_threads(), precision, r.opt_.command_line,
-                                  r.opt_.restart ? *r.opt_.restart : std::string()));
+    write_file_atomic(
+        r.opt_.out / "run_info.toml",
+        fmt::format("version = \"{}\"\ngit_hash = \"{}\"\nthreads = {}\nmpi_ranks = {}\nprecision = \"{}\"\n"
+                    "command_line = \"{}\"\nrestarted_from = \"{}\"\n",
+                    LBM_VERSION, LBM_GIT_HASH, omp_get_max_threads(), parallel::Session::world().size(), precision,
+                    r.opt_.command_line, r.opt_.restart ? *r.opt_.restart : std::string()));
   }
 
   /// The whole run after the start-up table: the time series opened (on a restart cut back to the

@@ -22,6 +22,7 @@
 #include "lbm/io/checkpoint.hpp"
 #include "lbm/io/vti_writer.hpp"
 #include "lbm/run/colour_gradient_run.hpp"
+#include "lbm/run/ranks.hpp"
 #include "lbm/run/run_loop.hpp"
 #include "lbm/run/run_support.hpp"
 #include "lbm/scene/drum_regime.hpp"
@@ -66,11 +67,25 @@ class SceneRun : public run::RunLoop<SceneRun<T, Rheology>> {
     const std::size_t n = std::size_t(sc.setup.grid.size());
     shear_.assign(n, T(0)), pressure_.assign(n, T(0));
     if (o.restart) this->load_checkpoint(*o.restart, kFormatVersion, s_);
+    if (comm_.parallel()) {  // the root of a run on ranks (run/ranks.hpp)
+      d_.emplace(sc.setup, run::rank_block(sc, comm_), comm_, TRT{}, rh);
+      d_->initialise(sc.initial);
+      const std::size_t nl = std::size_t(d_->solver().grid().size());
+      local_shear_.assign(nl, T(0)), local_pressure_.assign(nl, T(0));
+    }
   }
 
-  /// Runs the scene (exit 4 for an output that cannot be written: run/run_loop.hpp).
+  /// Runs the scene (exit 4 for an output that cannot be written: run/run_loop.hpp). On ranks,
+  /// the followers start with it and stop with its exit status.
   int run() {
-    return this->guarded([&] { return run_steps(); });
+    if (d_) {
+      run::send_command(comm_, {run::RankOp::kStart});
+      if (opt_.restart) parallel::read_checkpoint(*opt_.restart, *d_);
+      synced_ = step_;  // s_ holds the checkpoint's (or the initial) state
+    }
+    const int rc = this->guarded([&] { return run_steps(); });
+    if (d_) run::send_command(comm_, {run::RankOp::kStop, 0, rc});
+    return rc;
   }
 
   int run_steps() {
@@ -78,6 +93,16 @@ class SceneRun : public run::RunLoop<SceneRun<T, Rheology>> {
     const index_t liquid0 = s_.flags().count(kLiquid);
     if (!opt_.quiet) {
       this->print_header("free_surface");
+      if (d_) {
+        const parallel::Block& b = d_->block();
+        fmt::print(
+            "MPI: {} ranks, the box cut {} x {} (y x z), the root's block {} x {} x {} owned cells, {} halo layers; "
+            "the "
+            "stability check every {} steps combines the blocks' scans, the root gathers the state at each output "
+            "and checkpoint (docs/scaling.md)\n",
+            comm_.size(), b.dims[1], b.dims[2], b.owned_n[0], b.owned_n[1], b.owned_n[2], parallel::kFreeSurfaceHalo,
+            kCheckEvery);
+      }
       fmt::print(
           "stability limits (checked every {} steps): Mach {} (the run stops past {}); density excursion "
           "|rho/rho0 - 1| expected below {:.4f} = hydrostatic {:.4f} + Ma^2 {:.4f} (the run stops past {:.2f}); "
@@ -97,7 +122,7 @@ class SceneRun : public run::RunLoop<SceneRun<T, Rheology>> {
         "drum_torque_N_m,flux_balance,density_excursion,interface_cells,conversions,flickers,stranded_cells\n";
     if (const int rc = this->start_and_loop(header, ts_); rc) return rc;
     if (!opt_.quiet) {
-      const auto& st = s_.stage_times();
+      const auto& st = stage_times();
       const double sum =
           st.walls + st.mass_exchange + st.gas_reconstruction + st.stream_collide + st.conversions + st.active_rows;
       const double wall = seconds_since(t0_);
@@ -137,6 +162,7 @@ class SceneRun : public run::RunLoop<SceneRun<T, Rheology>> {
   const char* precision() const { return sizeof(T) == 4 ? "float" : "double"; }
 
   void write_checkpoint_file() {
+    sync();
     io::Checkpoint c;
     c.numbers = {{"format_version", kFormatVersion},
                  {"mass0", m0_},
@@ -188,6 +214,14 @@ class SceneRun : public run::RunLoop<SceneRun<T, Rheology>> {
   /// One step (run/run_loop.hpp): the wall's spin-up, and on the last step before an output the
   /// shear rate and pressure fields.
   void advance(bool last_of_chunk) {
+    if (d_) {
+      const double speed = sc_.spin_up_steps > 0 ? std::min(1.0, double(step_) / sc_.spin_up_steps) : 1.0;
+      const run::RankCommand m{run::RankOp::kStep, last_of_chunk, 0, speed};
+      run::send_command(comm_, m);
+      run::rank_step(*d_, m, local_shear_.data(), local_pressure_.data(), rank_counts_);
+      s_.set_wall_speed(speed);
+      return;
+    }
     if (sc_.spin_up_steps > 0) s_.set_wall_speed(std::min(1.0, double(step_) / sc_.spin_up_steps));
     if (last_of_chunk) set_field_outputs(true);
     s_.step();
@@ -196,7 +230,33 @@ class SceneRun : public run::RunLoop<SceneRun<T, Rheology>> {
     conversions_ += s_.conversions();
   }
 
-  void record_initial_mass() { m0_ = s_.total_mass(); }
+  void record_initial_mass() {
+    sync();
+    m0_ = s_.total_mass();
+  }
+
+  /// On ranks: the whole box's state into s_ (once per step), and the counts of the steps since
+  /// the last sync (run/ranks.hpp).
+  void sync() {
+    if (!d_ || synced_ == step_) return;
+    run::send_command(comm_, {run::RankOp::kSync});
+    const run::RankCounts t = run::rank_sync(*d_, &s_, local_shear_.data(), local_pressure_.data(), shear_.data(),
+                                             pressure_.data(), rank_counts_);
+    updated_ += t.updated;
+    conversions_ += t.conversions;
+    last_clips_ = t.last_clips;
+    interface_cells_ = t.interface_cells;
+    s_.state_loaded(step_);
+    synced_ = step_;
+  }
+  /// The last step's clip counts (on ranks: summed over them, each rank's halo included).
+  const ClipCounts& clips() const { return d_ ? last_clips_ : s_.clips(); }
+  /// Interface cells at the start of the last step.
+  std::size_t interface_cells() const {
+    return d_ ? std::size_t(interface_cells_) : s_.surface().interface_cells.size();
+  }
+  /// Seconds per stage (on ranks: the root's own block).
+  const typename Solver::StageTimes& stage_times() const { return d_ ? d_->solver().stage_times() : s_.stage_times(); }
 
   void set_field_outputs(bool on) {
     StepOutputs<T> o{};
@@ -209,9 +269,15 @@ class SceneRun : public run::RunLoop<SceneRun<T, Rheology>> {
 
   /// Stability and mass: returns 3 (after writing the diagnostic snapshot and summary) or 0.
   int check(long step) {
-    checked_mass_ = s_.total_mass();
+    LiquidScan sc;
+    if (d_ && synced_ != step_) {  // on ranks: the scans of the blocks (run/ranks.hpp), no gather
+      run::send_command(comm_, {run::RankOp::kCheck});
+      sc = run::rank_check(*d_, checked_mass_);
+    } else {
+      checked_mass_ = s_.total_mass();
+      sc = scan_liquid(s_);
+    }
     drift_ = std::abs(checked_mass_ - m0_) / m0_;
-    const LiquidScan sc = scan_liquid(s_);
     checked_umax_ = sc.umax, checked_stranded_ = sc.stranded;
     last_excursion_ = sc.excursion();
     const double mach = sc.umax * std::sqrt(3.0);
@@ -243,6 +309,7 @@ class SceneRun : public run::RunLoop<SceneRun<T, Rheology>> {
       cause = "mass is lost or made at the walls or the interface (a flickering or stranded surface)";
     }
     if (why.empty()) return 0;
+    sync();  // the message and the diagnostic snapshot read the whole box
     std::string place;
     if (where >= 0) {
       const auto [x, y, z] = s_.grid().coords(where);
@@ -321,39 +388,26 @@ class SceneRun : public run::RunLoop<SceneRun<T, Rheology>> {
   }
 
   void write_snapshot(long step, const std::string& name, bool series) {
-    const Grid& g = s_.grid();
-    const std::size_t n = std::size_t(g.size());
-    io::CellArray fill{"fill", 1, {}}, vel{"velocity", 3, {}}, p{"pressure", 1, {}}, inr{"inertial_number", 1, {}},
-        nu{"viscosity", 1, {}}, gd{"shear_rate", 1, {}}, flags{"flags", 1, {}};
-    for (auto* a : {&fill, &p, &inr, &nu, &gd, &flags}) a->values.reserve(n);
-    vel.values.reserve(3 * n);
-    const T* tau = s_.tau_field();
-    for (index_t c = 0; c < g.size(); ++c) {
-      const bool liquid = s_.flags().is_liquid(c);
-      const Macro m = liquid ? s_.macro(c) : Macro{1, 0, 0, 0};
-      fill.values.push_back(float(s_.surface().fill[std::size_t(c)]));
-      vel.values.insert(vel.values.end(), {float(u_.velocity_to_si(m.ux)), float(u_.velocity_to_si(m.uy)),
-                                           float(u_.velocity_to_si(m.uz))});
-      const double P = liquid ? std::max(0.0, double(pressure_[std::size_t(c)])) : 0.0;
-      const double rate = liquid ? double(shear_[std::size_t(c)]) : 0.0;
-      p.values.push_back(float(u_.pressure_to_si(P)));
-      gd.values.push_back(float(u_.shear_rate_to_si(rate)));
-      const double t = liquid && tau ? double(tau[c]) : 0.5;
-      nu.values.push_back(float(u_.viscosity_to_si((t - 0.5) / 3.0)));
-      double I = 0;
-      if (sc_.mu_i && liquid && P > 0) I = sc_.mu_i_params.d * rate / std::sqrt(P / sc_.mu_i_params.rho_p);
-      inr.values.push_back(float(I));
-      flags.values.push_back(float(s_.flags()[c]));
+    if (d_ && series) {  // on ranks: a piece per rank and a .pvti (run/ranks.hpp)
+      const std::string stem = name.substr(0, name.rfind('.'));
+      run::RankCommand m{run::RankOp::kSnapshot};
+      if (stem.size() >= sizeof m.name) throw Error("snapshot name too long: " + stem);
+      std::copy(stem.begin(), stem.end(), m.name);
+      run::send_command(comm_, m);
+      const std::string error =
+          run::rank_snapshot(*d_, sc_, local_shear_.data(), local_pressure_.data(), opt_.out / "vtk", stem);
+      if (!error.empty()) throw WriteError(error);
+      this->add_to_series(step, stem + ".pvti");
+      return;
     }
-    const Vec3 o = position(0, 0, 0);
-    io::ImageGeometry geo{g.nx, g.ny, g.nz, u_.dx, {o.x() - 0.5 * u_.dx, o.y() - 0.5 * u_.dx, o.z() - 0.5 * u_.dx}};
-    std::vector<io::CellArray> arrays;  // moved, not copied: a snapshot is ~9 floats per cell
-    for (io::CellArray* a : {&fill, &vel, &p, &inr, &nu, &gd, &flags}) arrays.push_back(std::move(*a));
-    io::write_vti((opt_.out / "vtk" / name).string(), geo, arrays);
+    const Grid& g = s_.grid();
+    io::write_vti((opt_.out / "vtk" / name).string(), run::snapshot_geometry(sc_),
+                  run::snapshot_arrays(s_, shear_.data(), pressure_.data(), sc_, {0, 0, 0}, {g.nx, g.ny, g.nz}));
     if (series) this->add_to_series(step, name);
   }
 
   void output(long step) {
+    sync();
     // The mass, its drift, the largest speed, density excursion and strands: from the stability
     // check, which runs before every output.
     const double mass = checked_mass_, umax = checked_umax_;
@@ -361,7 +415,7 @@ class SceneRun : public run::RunLoop<SceneRun<T, Rheology>> {
     figures_ = measure();
     const Figures& f = figures_;
     if (f.front) front_history_.emplace_back(step * u_.dt, *f.front);
-    const ClipCounts& cl = s_.clips();
+    const ClipCounts& cl = clips();
     auto col = [](const std::optional<double>& v) { return v ? fmt::format("{:.6e}", *v) : std::string(); };
     std::optional<double> torque;
     if (sc_.kind == SceneKind::kDrum)  // on the drum's walls about its axis, by the grains (N m)
@@ -373,8 +427,8 @@ class SceneRun : public run::RunLoop<SceneRun<T, Rheology>> {
         step, step * u_.dt, mass * sc_.disc.units.rho0 * std::pow(u_.dx, 3), drift_, ke, u_.velocity_to_si(umax),
         umax * std::sqrt(3.0), cl.fraction_min(), cl.fraction_max(), col(f.front), col(f.height),
         col(f.surface_velocity), col(f.depth), col(f.angle), col(f.layer), col(f.surface_speed_max), col(torque),
-        col(f.flux_balance), last_excursion_, s_.surface().interface_cells.size(),
-        cv.total() - conversions_out_.total(), cv.flicker - conversions_out_.flicker, checked_stranded_);
+        col(f.flux_balance), last_excursion_, interface_cells(), cv.total() - conversions_out_.total(),
+        cv.flicker - conversions_out_.flicker, checked_stranded_);
     conversions_out_ = conversions_;
     this->end_output(step, ts_);
   }
@@ -391,7 +445,7 @@ class SceneRun : public run::RunLoop<SceneRun<T, Rheology>> {
     std::string rev;
     if (sc_.kind == SceneKind::kDrum && sc_.omega != 0)
       rev = fmt::format(" ({:.3f} rev)", step * std::abs(sc_.omega) / (2 * std::numbers::pi));
-    const ClipCounts& cl = s_.clips();
+    const ClipCounts& cl = clips();
     const std::string line = fmt::format(
         "t {:.4g} s{} | step {}/{} | {:.2f} MLUPS {:.2f} MFLUPS | ETA {:.0f} s | Ma {:.4f} | mass drift {:.1e} | at "
         "tau_min {:.1f} % tau_max {:.1f} %{}",
@@ -401,6 +455,7 @@ class SceneRun : public run::RunLoop<SceneRun<T, Rheology>> {
   }
 
   void finish(const std::string& status, long steps, const std::string& message) {
+    sync();
     const Figures& f = figures_;
     std::string history = "[";
     for (std::size_t k = 0; k < front_history_.size(); ++k)
@@ -422,7 +477,7 @@ class SceneRun : public run::RunLoop<SceneRun<T, Rheology>> {
         fmt::format("  \"surface_velocity_m_s\": {},\n  \"depth_m\": {},\n", jopt(f.surface_velocity), jopt(f.depth));
     json +=
         fmt::format("  \"field_bytes\": {},\n  \"peak_resident_bytes\": {},\n", field_bytes(), peak_resident_bytes());
-    const auto& st = s_.stage_times();
+    const auto& st = stage_times();
     json += fmt::format(
         "  \"stages_s\": {{\"walls\": {}, \"mass_exchange\": {}, \"gas_reconstruction\": {}, \"stream_collide\": {}, "
         "\"conversions\": {}, \"active_rows\": {}}},\n",
@@ -476,12 +531,33 @@ class SceneRun : public run::RunLoop<SceneRun<T, Rheology>> {
          bulk_excursion_max_ = 0;
   std::int64_t checked_stranded_ = 0, stranded_max_ = 0;
   ConversionCounts conversions_{}, conversions_out_{};
+  // On MPI ranks (run/ranks.hpp): this rank's block, its output fields, the counts since the
+  // last sync, and the step s_ was last gathered at.
+  const parallel::Communicator& comm_ = parallel::Session::world();
+  std::optional<parallel::Distributed<Solver>> d_;
+  std::vector<T> local_shear_, local_pressure_;
+  run::RankCounts rank_counts_;
+  ClipCounts last_clips_{};
+  std::int64_t interface_cells_ = 0;
+  long synced_ = -1;
 };
 
 template <Real T>
 int run_precision(const Case& c, const Scene& sc, const RunOptions& o) {
-  if (sc.mu_i) return SceneRun<T, MuI>(c, sc, o, sc.mu_i_params).run();
-  return SceneRun<T, Newtonian>(c, sc, o, sc.newtonian).run();
+  const parallel::Communicator& comm = parallel::Session::world();
+  if (!comm.root())
+    return sc.mu_i ? run::follow<T, MuI>(sc, o.restart, o.out, sc.mu_i_params)
+                   : run::follow<T, Newtonian>(sc, o.restart, o.out, sc.newtonian);
+  try {
+    if (sc.mu_i) return SceneRun<T, MuI>(c, sc, o, sc.mu_i_params).run();
+    return SceneRun<T, Newtonian>(c, sc, o, sc.newtonian).run();
+  } catch (const CaseError&) {  // before the start (a checkpoint refused): the followers stop too
+    if (comm.parallel()) run::send_command(comm, {run::RankOp::kStop, 0, 2});
+    throw;
+  } catch (...) {
+    if (comm.parallel()) run::send_command(comm, {run::RankOp::kStop, 0, 1});
+    throw;
+  }
 }
 
 }  // namespace
@@ -489,7 +565,24 @@ int run_precision(const Case& c, const Scene& sc, const RunOptions& o) {
 int run_scene(const Case& c, const Scene& sc, const RunOptions& o) {
   // SIGINT / SIGTERM finish the current step, write a checkpoint and the summary, exit 130.
   run::install_signal_handlers();
-  if (sc.colour_gradient) return run_colour_gradient(c, sc, o);
+  const parallel::Communicator& world = parallel::Session::world();
+  if (world.parallel() && !sc.colour_gradient) {
+    // Every rank refuses alike, before anything is written or sent.
+    try {
+      (void)parallel::choose_dims(sc.setup.grid, world.size(), parallel::kFreeSurfaceHalo);
+    } catch (const Error& e) {
+      throw CaseError(std::string(e.what()) + "; the free surface needs " + std::to_string(parallel::kFreeSurfaceHalo) +
+                      " halo layers on every cut side (docs/scaling.md)");
+    }
+  }
+  if (sc.colour_gradient) {
+    if (world.parallel())
+      throw CaseError(
+          "ambient.model = \"colour_gradient\" runs on one rank: the colour-gradient model is not decomposed "
+          "over MPI ranks yet (docs/scaling.md); run lbm_drum without mpirun, or with ambient.model = "
+          "\"free_surface\"");
+    return run_colour_gradient(c, sc, o);
+  }
   return sc.single_precision ? run_precision<float>(c, sc, o) : run_precision<double>(c, sc, o);
 }
 

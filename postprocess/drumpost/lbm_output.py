@@ -41,7 +41,8 @@ def pick(entries, time):
 
 
 def read_image(path):
-    r = vtk.vtkXMLImageDataReader()
+    """The cell arrays of a snapshot: a .vti, or the .pvti of a run on MPI ranks (its pieces)."""
+    r = vtk.vtkXMLPImageDataReader() if path.endswith(".pvti") else vtk.vtkXMLImageDataReader()
     r.SetFileName(path)
     r.Update()
     im = r.GetOutput()

@@ -1,0 +1,181 @@
+#!/usr/bin/python3
+"""lbm_drum on MPI ranks as a user runs it (docs/scaling.md), against the serial run.
+
+    lbm_drum_mpi.py identical CASE
+        CASE "default" (the default case) or "end_walls" (a drum with end walls, long enough to be
+        cut along its axis): run serially, on 2 and on 4 ranks (mpirun --oversubscribe); every
+        snapshot (a .vti serially, a .pvti over the ranks' pieces on ranks) has the same fields bit
+        for bit, every checkpoint array is equal bit for bit, the time
+        series equal in every column but the two tau-clip fractions (a rank counts the cells it
+        collides, its halo included: docs/scaling.md), summary.json equal in its figures
+    lbm_drum_mpi.py restart
+        the end-wall drum on 2 ranks, stopped at its first checkpoint's step (the run ends there),
+        is continued with --restart on 1 and on 4 ranks: both end with every checkpoint array and
+        snapshot of the uninterrupted serial run, and the 4-rank restart with every time-series row
+        and summary figure of the 1-rank one (a restart, serial too, does not carry the conversion
+        counters and the last conversion step of each cell, so its flicker counts and summed
+        conversions differ from an uninterrupted run's: docs/scaling.md)
+    lbm_drum_mpi.py refuse
+        the colour-gradient model on 2 ranks, and the default case on 16 ranks (blocks thinner
+        than the halo), are refused (exit 2, the reason once, nothing written)
+
+LBM_DRUM names the binary, MPIEXEC the launcher.
+"""
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "reliability"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "postprocess"))
+from drumpost.lbm_output import read_image  # noqa: E402
+from outputs import arrays, check  # noqa: E402
+
+DRUM = os.environ.get("LBM_DRUM", "lbm_drum")
+MPIEXEC = os.environ.get("MPIEXEC", "mpirun")
+CASES = {
+    "default": ["--set", "run.end_time=1.0", "--set", "run.output_interval=0.25"],
+    "end_walls": ["--set", "drum.axial=walls", "--set", "drum.length=0.1", "--set", "numerics.cells_across=40",
+                  "--set", "drum.fill=0.5", "--set", "drum.omega=2.0", "--set", "drum.spin_up=0.05",
+                  "--set", "run.end_time=0.4", "--set", "run.output_interval=0.1"],
+}
+# Columns of timeseries.csv a rank counts over its own box, halo included.
+HALO_COUNTED = {"fraction_tau_min", "fraction_tau_max"}
+# summary.json entries of the machine, not of the flow.
+MACHINE = {"wall_s", "wall_time_s", "mlups", "mflups", "stages_s", "peak_resident_bytes", "field_bytes"}
+
+
+def run(out, args, ranks=1):
+    cmd = [DRUM, "--quiet", "--out", str(out)] + args
+    if ranks > 1:
+        cmd = [MPIEXEC, "--oversubscribe", "-np", str(ranks)] + cmd
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    if p.returncode != 0:
+        print(p.stdout[-3000:], p.stderr[-3000:])
+    return p
+
+
+def series(out):
+    lines = (out / "timeseries.csv").read_text().splitlines()
+    head = lines[0].split(",")
+    rows = [dict(zip(head, line.split(","))) for line in lines[1:]]
+    return [{k: v for k, v in r.items() if k not in HALO_COUNTED} for r in rows]
+
+
+def series_files(out):
+    """The .pvd series: [(time, file)] (a .vti, or on ranks a .pvti over the ranks' pieces)."""
+    pvd = next(out.glob("*.pvd"))
+    return [(e.get("timestep"), e.get("file")) for e in ET.parse(pvd).getroot().iter("DataSet")]
+
+
+def same_outputs(a, b, what, problems, diagnostics=True):
+    sa, sb = series_files(a), series_files(b)
+    stem = lambda f: f.rsplit(".", 1)[0]  # noqa: E731
+    check([(t, stem(f)) for t, f in sa] == [(t, stem(f)) for t, f in sb] and sa,
+          f"{what}: the same snapshots at the same times ({len(sa)}; {sb[-1][1] if sb else ''})", problems)
+    differ = []
+    for (_, fa), (_, fb) in zip(sa, sb):
+        xa, xb = read_image(str(a / fa))[0], read_image(str(b / fb))[0]
+        if xa.keys() != xb.keys() or any(not np.array_equal(xa[k], xb[k]) for k in xa):
+            differ.append(fb)
+    check(not differ, f"{what}: every snapshot's fields equal bit for bit"
+          f"{' (differ: ' + ', '.join(differ) + ')' if differ else ''}", problems)
+    if not diagnostics:  # a restart's flicker counts (docstring)
+        return same_fields(a, b, what, problems)
+    check(series(a) == series(b), f"{what}: the time series equal (but the tau-clip fractions)", problems)
+    ja = {k: v for k, v in json.loads((a / "summary.json").read_text()).items() if k not in MACHINE}
+    jb = {k: v for k, v in json.loads((b / "summary.json").read_text()).items() if k not in MACHINE}
+    for j in (ja, jb):
+        j.get("stability", {}).pop("unsound_because", None)
+    diff = [k for k in ja if ja[k] != jb.get(k)]
+    check(not diff, f"{what}: summary.json's figures equal{' (differ: ' + ', '.join(diff) + ')' if diff else ''}",
+          problems)
+    same_fields(a, b, what, problems)
+
+
+def same_fields(a, b, what, problems):
+    if True:
+        ca = sorted(p.name for p in (a / "checkpoint").glob("*.h5"))
+        cb = sorted(p.name for p in (b / "checkpoint").glob("*.h5"))
+        check(ca == cb and ca, f"{what}: the same checkpoints ({', '.join(ca)})", problems)
+        for name in ca:
+            if name not in cb:
+                continue
+            xa, xb = arrays(a / "checkpoint" / name), arrays(b / "checkpoint" / name)
+            bad = [k for k in xa if k not in xb or not np.array_equal(xa[k], xb[k])]
+            check(not bad, f"{what}: checkpoint {name}: every array equal bit for bit"
+                  f"{' (differ: ' + ', '.join(bad[:5]) + ')' if bad else ''}", problems)
+
+
+def identical(case):
+    problems = []
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        serial = tmp / "serial"
+        check(run(serial, CASES[case]).returncode == 0, f"{case}: the serial run ends (exit 0)", problems)
+        for ranks in (2, 4):
+            out = tmp / f"np{ranks}"
+            p = run(out, CASES[case], ranks)
+            check(p.returncode == 0, f"{case}: the run on {ranks} ranks ends (exit 0)", problems)
+            if p.returncode == 0:
+                same_outputs(serial, out, f"{case}, {ranks} ranks", problems)
+    return problems
+
+
+def restart():
+    problems = []
+    args = CASES["end_walls"] + ["--set", "run.checkpoint_interval=0.2"]
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        serial = tmp / "serial"
+        check(run(serial, args).returncode == 0, "the serial run ends (exit 0)", problems)
+        # The 2-rank run up to its first checkpoint (0.2 s): a run of that length ends with it.
+        first = tmp / "np2_first_half"
+        half = [a if a != "run.end_time=0.4" else "run.end_time=0.2" for a in args]
+        check(run(first, half, 2).returncode == 0, "the 2-rank run to 0.2 s ends (exit 0)", problems)
+        ckpts = sorted((first / "checkpoint").glob("*.h5"))
+        check(bool(ckpts), "it wrote a checkpoint", problems)
+        if not ckpts:
+            return problems
+        for ranks in (1, 4):
+            out = tmp / f"restart_np{ranks}"
+            shutil.copytree(first, out)
+            p = run(out, args + ["--restart", str(out / "checkpoint" / ckpts[-1].name)], ranks)
+            check(p.returncode == 0, f"restarted on {ranks} rank(s) from the 2-rank checkpoint: exit 0", problems)
+            if p.returncode == 0:
+                same_outputs(serial, out, f"restart 2 -> {ranks} ranks vs uninterrupted", problems, diagnostics=False)
+        same_outputs(tmp / "restart_np1", tmp / "restart_np4", "restart 2 -> 4 ranks vs 2 -> 1", problems)
+    return problems
+
+
+def refuse():
+    problems = []
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "cg"
+        p = run(out, ["--set", "ambient.model=colour_gradient", "--set", "numerics.wall=half_way", "--set",
+                      "ambient.nu=2e-4", "--set", "numerics.cells_across=32"], 2)
+        check(p.returncode == 2, f"colour gradient on 2 ranks: exit 2 (got {p.returncode})", problems)
+        check("runs on one rank" in p.stderr, "the message says it runs on one rank", problems)
+        check(p.stderr.count("lbm_drum:") == 1, "the message is printed once (by the root)", problems)
+        check(not out.exists(), "nothing was written", problems)
+        # 16 ranks cannot cut the default case's 68 x 68 x 4 box into blocks of 5 cells.
+        out = Path(tmp) / "np16"
+        p = run(out, ["--set", "run.end_time=0.1", "--set", "run.output_interval=0.05"], 16)
+        check(p.returncode == 2, f"the default case on 16 ranks: exit 2 (got {p.returncode})", problems)
+        check("cannot cut" in p.stderr and "fewer ranks" in p.stderr, "the message says why, and the fix", problems)
+        check(p.stderr.count("lbm_drum:") == 1, "the message is printed once (by the root)", problems)
+        check(not out.exists(), "nothing was written", problems)
+    return problems
+
+
+if __name__ == "__main__":
+    what = sys.argv[1]
+    problems = identical(sys.argv[2]) if what == "identical" else restart() if what == "restart" else refuse()
+    print("FAILED: " + "; ".join(problems) if problems else "all held")
+    sys.exit(1 if problems else 0)
