@@ -9,6 +9,7 @@
 /// HDF5 would be needed (not built).
 #pragma once
 
+#include <algorithm>
 #include <cstring>
 #include <map>
 #include <string>
@@ -20,15 +21,24 @@
 
 namespace lbm::parallel {
 
+/// The global array of one state array of `d`: the owned blocks gathered on the root (empty
+/// elsewhere), or, for a value of the whole state (not one per cell: the colour model's liquid
+/// level, the same on every rank), the rank's own values.
+template <class Solver, class E>
+std::vector<std::remove_cv_t<E>> gather_array(Distributed<Solver>& d, E* p, std::size_t n) {
+  if (n != std::size_t(d.block().local().size())) return std::vector<std::remove_cv_t<E>>(p, p + n);
+  return gather_owned(d.block(), d.comm(), p);
+}
+
 /// Writes the distributed state (and `numbers`) to `path` from the root; collective.
 template <class Solver>
 void write_checkpoint(const std::string& path, Distributed<Solver>& d, const std::map<std::string, double>& numbers) {
   io::Checkpoint c;
   c.numbers = numbers;
   d.solver().clear_scratch();
-  d.solver().visit_state([&](const char* name, auto* p, std::size_t) {
+  d.solver().visit_state([&](const char* name, auto* p, std::size_t n) {
     using V = std::remove_cv_t<std::remove_pointer_t<decltype(p)>>;
-    auto global = gather_owned(d.block(), d.comm(), p);
+    auto global = gather_array(d, p, n);
     if (!d.comm().root()) return;
     if constexpr (std::is_same_v<V, double>)
       c.f64[name] = std::move(global);
@@ -57,8 +67,8 @@ void write_checkpoint(const std::string& path, Distributed<Solver>& d, const std
 template <class Solver>
 void gather_state(Distributed<Solver>& d, Solver* whole) {
   std::vector<std::vector<char>> arrays;
-  d.solver().visit_state([&](const char*, auto* p, std::size_t) {
-    const auto global = gather_owned(d.block(), d.comm(), p);
+  d.solver().visit_state([&](const char*, auto* p, std::size_t n) {
+    const auto global = gather_array(d, p, n);
     const auto* b = reinterpret_cast<const char*>(global.data());
     arrays.emplace_back(b, b + global.size() * sizeof(global[0]));
   });
@@ -80,9 +90,16 @@ template <class Solver>
 io::Checkpoint read_checkpoint(const std::string& path, Distributed<Solver>& d) {
   io::Checkpoint c = io::read_checkpoint(path);
   const Block& b = d.block();
-  d.solver().visit_state([&](const char* name, auto* p, std::size_t) {
+  d.solver().visit_state([&](const char* name, auto* p, std::size_t n) {
     using V = std::remove_cv_t<std::remove_pointer_t<decltype(p)>>;
     auto take = [&](const auto& global) {
+      if (n != std::size_t(b.local().size())) {  // a value of the whole state
+        if (global.size() != n)
+          throw Error(path + ": array " + name + " has " + std::to_string(global.size()) + " values, not " +
+                      std::to_string(n));
+        std::copy(global.begin(), global.end(), p);
+        return;
+      }
       if (global.size() != std::size_t(b.global.size()))
         throw Error(path + ": array " + name + " has " + std::to_string(global.size()) + " values, the case's box " +
                     std::to_string(b.global.size()));

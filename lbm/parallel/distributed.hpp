@@ -1,15 +1,17 @@
 /// \brief A solver on a rank's block: the redundant-halo scheme.
 ///
-/// Each rank runs the unchanged serial solver on its box (owned block plus `width` halo layers,
-/// parallel/decomposition.hpp). A step computes every cell of the box; the cells near the box's
-/// edge see wrapped, wrong neighbours, and that error moves inward by a bounded number of cells
-/// per step (the dependency radius of one step of the model, halo_width()). With the halo at
-/// least that wide, every owned cell is computed exactly as in the serial run, and then one
-/// exchange per step (parallel/halo_exchange.hpp) makes the halo the serial state again. No
-/// update is sent back: excess mass a halo cell gives to an owned one is computed by both ranks.
-/// The only global couplings of a step are two sums (the walls' net mass and the count of fluid
-/// cells), made exact and order-free (core/exact_sum.hpp), so the fields are bit-identical to the
-/// serial run for any number of ranks (tests/mpi/).
+/// Each rank runs the unchanged serial solver (free surface or colour gradient) on its box (owned
+/// block plus `width` halo layers, parallel/decomposition.hpp). A step computes every cell of the
+/// box; the cells near the box's edge see wrapped, wrong neighbours, and that error moves inward
+/// by a bounded number of cells per step (the dependency radius of one step of the model:
+/// kFreeSurfaceHalo, kColourGradientHalo). With the halo at least that wide, every owned cell is
+/// computed exactly as in the serial run, and then one exchange per step
+/// (parallel/halo_exchange.hpp) makes the halo the serial state again. No update is sent back:
+/// excess mass a halo cell gives to an owned one is computed by both ranks. The only global
+/// couplings of a step are sums (free surface: the walls' net mass and the count of fluid cells,
+/// the isolated cells' pool; colour gradient: the liquid's pressure level and each colour's wall
+/// mass and total), made exact and order-free (core/exact_sum.hpp), so the fields are
+/// bit-identical to the serial run for any number of ranks (tests/mpi/).
 #pragma once
 
 #include <array>
@@ -20,6 +22,7 @@
 #include "lbm/parallel/communicator.hpp"
 #include "lbm/parallel/decomposition.hpp"
 #include "lbm/parallel/halo_exchange.hpp"
+#include "lbm/solver/colour_gradient_solver.hpp"
 #include "lbm/solver/free_surface_solver.hpp"
 
 namespace lbm::parallel {
@@ -34,9 +37,18 @@ namespace lbm::parallel {
 /// scans on 2 and 4 ranks, where that longest chain did not occur) and that 1 is not.
 inline constexpr int kFreeSurfaceHalo = 5;
 
-/// The setup of the solver on block `b` of the global setup `global`.
-inline SolverSetup local_setup(const SolverSetup& global, const Block& b) {
-  SolverSetup s = global;
+/// Halo layers the colour-gradient step needs (solver/colour_gradient_solver.hpp), traced the
+/// same way: the wall cells' mean phi (their neighbours), grad phi and the normal (phi of the
+/// neighbours), the curvature and the link-consistent density gradients in the collision (the
+/// neighbours' normals and gradients), and the streaming (the neighbours' populations): four
+/// cells. tests/mpi/ checks that 4 is bit-identical and that 1 is not.
+inline constexpr int kColourGradientHalo = 4;
+
+/// The setup of the solver on block `b` of the global setup `global` (SolverSetup or
+/// ColourGradientSetup).
+template <class Setup>
+Setup local_setup(const Setup& global, const Block& b) {
+  Setup s = global;
   s.grid = b.local();
   s.placement.origin = b.origin();
   s.placement.halo = b.halo;
@@ -56,8 +68,8 @@ auto at_global(const Block& b, F f) {
 template <class Solver>
 class Distributed {
  public:
-  template <class... Args>
-  Distributed(const SolverSetup& global, const Block& b, const Communicator& comm, Args&&... args)
+  template <class Setup, class... Args>
+  Distributed(const Setup& global, const Block& b, const Communicator& comm, Args&&... args)
       : block_(b), comm_(comm), halo_(b, comm), solver_(local_setup(global, b), std::forward<Args>(args)...) {
     if (comm.parallel() || !b.whole())
       solver_.set_global_sum([this](std::span<ExactSum> sums, std::span<std::int64_t> counts) {
@@ -94,8 +106,13 @@ class Distributed {
   /// Wall-clock seconds this rank spent in exchange() (the halo messages, the waiting for the
   /// neighbours, and the rebuild of the active rows).
   double exchange_seconds() const { return exchange_s_; }
-  /// The global mass (exact, the same as the serial run's).
+  /// The global mass (exact, the same as the serial run's). Free surface.
   double total_mass() const { return comm_.sum(solver_.owned_mass()).value(); }
+  /// The global mass of each colour (exact, the same as the serial run's). Colour gradient.
+  std::array<double, 2> masses() const {
+    const auto m = solver_.owned_masses();
+    return {comm_.sum(m[0]).value(), comm_.sum(m[1]).value()};
+  }
 
   Solver& solver() { return solver_; }
   const Solver& solver() const { return solver_; }

@@ -51,10 +51,13 @@ class HaloExchange {
   /// populations ("pdf_*" arrays) go for liquid cells only: a gas or wall cell's populations are
   /// scratch, rewritten before they are read (FreeSurfaceSolver::clear_scratch), and leaving
   /// them out halves the traffic of a third-full drum. The other arrays go whole, first, so the
-  /// receiver knows from the flags which cells' populations follow.
+  /// receiver knows from the flags which cells' populations follow. Only arrays of one value per
+  /// cell are exchanged: a value of the whole state (the colour model's liquid level) is computed
+  /// from global sums, the same on every rank.
   template <class Solver>
   void exchange(Solver& solver) {
     const Grid g = block_.local();
+    const std::size_t cells = std::size_t(g.size());
     const FlagField& flags = solver.flags();
     auto is_pdf = [](const char* name) { return std::strncmp(name, "pdf_", 4) == 0; };
     for (int axis : {2, 1}) {
@@ -75,16 +78,16 @@ class HaloExchange {
         // populations, each from an 8-byte boundary).
         std::size_t bytes = 0;
         for (int pass = 0; pass < 2; ++pass)
-          solver.visit_state([&](const char* name, auto* p, std::size_t) {
-            if (is_pdf(name) != (pass == 1)) return;
+          solver.visit_state([&](const char* name, auto* p, std::size_t count) {
+            if (count != cells || is_pdf(name) != (pass == 1)) return;
             const std::size_t e = sizeof(*p);
             bytes = pad(bytes) + (pass == 1 ? liquid_.size() * e : layer_cells(g, axis, h) * e);
           });
         if (send_.size() < bytes) send_.resize(bytes);
         std::size_t at = 0;
         for (int pass = 0; pass < 2; ++pass)
-          solver.visit_state([&](const char* name, auto* p, std::size_t) {
-            if (is_pdf(name) != (pass == 1)) return;
+          solver.visit_state([&](const char* name, auto* p, std::size_t count) {
+            if (count != cells || is_pdf(name) != (pass == 1)) return;
             using E = std::remove_pointer_t<decltype(p)>;
             at = pad(at);
             if (pass == 0) {
@@ -114,8 +117,8 @@ class HaloExchange {
                 if (flags.is_liquid(c)) liquid_.push_back(c);
             });
           }
-          solver.visit_state([&](const char* name, auto* p, std::size_t) {
-            if (is_pdf(name) != (pass == 1)) return;
+          solver.visit_state([&](const char* name, auto* p, std::size_t count) {
+            if (count != cells || is_pdf(name) != (pass == 1)) return;
             using E = std::remove_pointer_t<decltype(p)>;
             from_at = pad(from_at);
             const std::size_t need = (pass == 0 ? layer_cells(g, axis, h) : liquid_.size()) * sizeof(E);

@@ -20,6 +20,10 @@
 #include "lbm/io/atomic_file.hpp"
 #include "lbm/io/checkpoint.hpp"
 #include "lbm/io/vti_writer.hpp"
+#include "lbm/parallel/checkpoint.hpp"
+#include "lbm/parallel/communicator.hpp"
+#include "lbm/parallel/distributed.hpp"
+#include "lbm/run/ranks.hpp"
 #include "lbm/run/run_loop.hpp"
 #include "lbm/run/run_support.hpp"
 #include "lbm/scene/drum_regime.hpp"
@@ -50,6 +54,99 @@ struct ColourScan {
   index_t excursion_at = -1;
 };
 
+// On MPI ranks (docs/scaling.md) the colour-gradient run follows the free surface's scheme
+// (run/ranks.hpp): every rank steps its block (parallel::Distributed, kColourGradientHalo layers),
+// the root broadcasts each command, and at each stability check, output and checkpoint the blocks
+// are gathered into the root's whole-box solver, which the serial code measures, checks and
+// checkpoints. Each rank writes its piece of a snapshot.
+
+/// This rank's block: the split of y and z with the smallest cut, even cuts (every fluid cell of
+/// this model costs the same).
+inline parallel::Block colour_block(const Scene& sc, const parallel::Communicator& c) {
+  const int h = parallel::kColourGradientHalo;
+  return parallel::make_block(sc.cg.grid, parallel::choose_dims(sc.cg.grid, c.size(), h), c.rank(), h);
+}
+
+/// The per-cell fields a step may write (ColourOutputs), over a box.
+template <Real T>
+struct ColourFields {
+  std::vector<T> shear, pressure, nu;
+  explicit ColourFields(std::size_t n = 0) : shear(n, T(0)), pressure(n, T(0)), nu(n, T(0)) {}
+  ColourOutputs<T> outputs() { return {shear.data(), pressure.data(), nu.data()}; }
+};
+
+/// The step every rank takes on kStep.
+template <Real T>
+void colour_rank_step(parallel::Distributed<ColourGradientSolver<T>>& d, const run::RankCommand& m,
+                      ColourFields<T>& f) {
+  d.solver().set_wall_speed(m.speed);
+  if (m.outputs) d.solver().set_outputs(f.outputs());
+  d.step();
+  if (m.outputs) d.solver().set_outputs({});
+}
+
+/// The sync every rank takes on kSync: the state, the velocity of the last collision, the output
+/// fields and the grain clips (summed) into the root's `whole` and `wf` (null elsewhere).
+template <Real T>
+void colour_rank_sync(parallel::Distributed<ColourGradientSolver<T>>& d, ColourGradientSolver<T>* whole,
+                      const ColourFields<T>& f, ColourFields<T>* wf) {
+  const auto& comm = d.comm();
+  parallel::gather_state(d, whole);
+  std::vector<std::vector<T>> v;
+  d.solver().visit_velocity(
+      [&](const char*, T* p, std::size_t) { v.push_back(parallel::gather_owned(d.block(), comm, p)); });
+  auto gs = parallel::gather_owned(d.block(), comm, f.shear.data());
+  auto gp = parallel::gather_owned(d.block(), comm, f.pressure.data());
+  auto gn = parallel::gather_owned(d.block(), comm, f.nu.data());
+  const GrainClips& c = d.solver().grain_clips();
+  const GrainClips sum{long(comm.sum(std::int64_t(c.at_min))), long(comm.sum(std::int64_t(c.at_max))),
+                       long(comm.sum(std::int64_t(c.unyielded)))};
+  if (!whole) return;
+  std::size_t k = 0;
+  whole->visit_velocity([&](const char*, T* p, std::size_t) { std::copy(v[k].begin(), v[k].end(), p), ++k; });
+  wf->shear = std::move(gs), wf->pressure = std::move(gp), wf->nu = std::move(gn);
+  whole->set_grain_clips(sum);
+}
+
+template <Real T>
+std::vector<io::CellArray> colour_snapshot_arrays(const ColourGradientSolver<T>& s, const ColourFields<T>& f,
+                                                  const Scene& sc, std::array<int, 3> lo, std::array<int, 3> n);
+
+/// A rank other than the root: steps, syncs and writes its pieces as the root commands, until it
+/// says stop; returns the root's exit status.
+template <Real T>
+int follow_colour(const Scene& sc, const std::optional<std::string>& restart, const fs::path& out) {
+  const parallel::Communicator& comm = parallel::Session::world();
+  parallel::Distributed<ColourGradientSolver<T>> d(sc.cg, colour_block(sc, comm), comm);
+  d.initialise(colour_gradient_initial(sc));
+  ColourFields<T> f(std::size_t(d.solver().grid().size()));
+  for (;;) {
+    const run::RankCommand m = run::receive_command(comm);
+    switch (m.op) {
+      case run::RankOp::kStart:
+        if (restart) parallel::read_checkpoint(*restart, d);
+        break;
+      case run::RankOp::kStep:
+        colour_rank_step(d, m, f);
+        break;
+      case run::RankOp::kSync:
+        colour_rank_sync<T>(d, nullptr, f, nullptr);
+        break;
+      case run::RankOp::kSnapshot: {
+        const parallel::Block& b = d.block();
+        run::write_rank_pieces(comm, b, run::snapshot_geometry(sc),
+                               colour_snapshot_arrays(d.solver(), f, sc, b.halo, b.owned_n), out / "vtk",
+                               std::string(m.name));
+        break;
+      }
+      case run::RankOp::kCheck:
+        break;
+      case run::RankOp::kStop:
+        return m.code;
+    }
+  }
+}
+
 template <Real T>
 class ColourGradientRun : public run::RunLoop<ColourGradientRun<T>> {
   using Base = run::RunLoop<ColourGradientRun<T>>;
@@ -60,25 +157,30 @@ class ColourGradientRun : public run::RunLoop<ColourGradientRun<T>> {
  public:
   ColourGradientRun(const Case& c, const Scene& sc, const RunOptions& o)
       : case_(c), sc_(sc), opt_(o), u_(sc.disc.units), s_(sc.cg) {
-    // A flat bed of grains below fill_level, the fluid above, in hydrostatic balance (the fluid's
-    // pressure 1/3 at the top); the interface a tanh of width 2 cells, the recolouring's own.
+    // A flat bed of grains below fill_level, the fluid above, in hydrostatic balance (scene.hpp).
     const Grid& g = s_.grid();
-    const double level = sc.fill_level;
-    const auto share = [&](int y) { return 0.5 * (1 - std::tanh((y - level) / 2.0)); };
-    const std::vector<double> p =
-        s_.density().hydrostatic_column(g.ny - 1, 1.0 / 3, sc.disc.g_lat, [&](int y) { return share(y); });
-    s_.initialise([&](int, int y, int) {
-      const auto rho = s_.density().densities_at(share(y), p[std::size_t(y)]);
-      return ColourCell{rho[0], rho[1], 0, 0, 0};
-    });
+    s_.initialise(colour_gradient_initial(sc));
     for (index_t n = 0; n < g.size(); ++n) fluid_cells_ += !s_.flags().is_wall(n);
     const std::size_t n = std::size_t(g.size());
-    shear_.assign(n, T(0)), pressure_.assign(n, T(0)), nu_.assign(n, T(0));
+    f_ = ColourFields<T>(n);
     if (o.restart) this->load_checkpoint(*o.restart, kFormatVersion, s_);
+    if (comm_.parallel()) {  // the root of a run on ranks
+      d_.emplace(sc.cg, colour_block(sc, comm_), comm_);
+      d_->initialise(colour_gradient_initial(sc));
+      local_ = ColourFields<T>(std::size_t(d_->solver().grid().size()));
+    }
   }
 
+  /// Runs the scene; on ranks the followers start with it and stop with its exit status.
   int run() {
-    return this->guarded([&] { return run_steps(); });
+    if (d_) {
+      run::send_command(comm_, {run::RankOp::kStart});
+      if (opt_.restart) parallel::read_checkpoint(*opt_.restart, *d_);
+      synced_ = step_;  // s_ holds the checkpoint's (or the initial) state
+    }
+    const int rc = this->guarded([&] { return run_steps(); });
+    if (d_) run::send_command(comm_, {run::RankOp::kStop, 0, rc});
+    return rc;
   }
 
  private:
@@ -95,7 +197,7 @@ class ColourGradientRun : public run::RunLoop<ColourGradientRun<T>> {
 
   const char* precision() const { return sizeof(T) == 4 ? "float" : "double"; }
   double mass_si() const { return sc_.disc.units.rho0 * std::pow(u_.dx, 3); }
-  std::size_t field_bytes() const { return s_.field_bytes() + 3 * shear_.size() * sizeof(T); }
+  std::size_t field_bytes() const { return s_.field_bytes() + 3 * f_.shear.size() * sizeof(T); }
   double drift() const { return std::max(std::abs(drift_[0]), std::abs(drift_[1])); }
   double mlups() const { return compute_s_ > 0 ? double(s_.grid().size()) * double(step_) / compute_s_ / 1e6 : 0.0; }
   double mflups() const { return compute_s_ > 0 ? double(fluid_cells_) * double(step_) / compute_s_ / 1e6 : 0.0; }
@@ -105,6 +207,14 @@ class ColourGradientRun : public run::RunLoop<ColourGradientRun<T>> {
     const Grid& g = s_.grid();
     if (!opt_.quiet) {
       this->print_header("colour_gradient");
+      if (d_) {
+        const parallel::Block& b = d_->block();
+        fmt::print(
+            "MPI: {} ranks, the box cut {} x {} (y x z), the root's block {} x {} x {} owned cells, {} halo layers; "
+            "the root gathers the state at each stability check, output and checkpoint (docs/scaling.md)\n",
+            comm_.size(), b.dims[1], b.dims[2], b.owned_n[0], b.owned_n[1], b.owned_n[2],
+            parallel::kColourGradientHalo);
+      }
       fmt::print(
           "stability limits (checked every {} steps): the run stops past Mach {} (|u| against the sound speed of the "
           "cell's own phase), past a pressure excursion |p / p_0 - 1| of {} and past a relative mass drift of either "
@@ -125,15 +235,34 @@ class ColourGradientRun : public run::RunLoop<ColourGradientRun<T>> {
     return 0;
   }
 
-  void record_initial_mass() { m0_ = s_.masses(); }
+  void record_initial_mass() {
+    sync();
+    m0_ = s_.masses();
+  }
 
   /// One step (run/run_loop.hpp): the wall's spin-up, and on the last step before an output the
   /// grains' shear rate and pressure and every cell's viscosity.
   void advance(bool last_of_chunk) {
+    if (d_) {
+      const double speed = sc_.spin_up_steps > 0 ? std::min(1.0, double(step_) / sc_.spin_up_steps) : 1.0;
+      const run::RankCommand m{run::RankOp::kStep, last_of_chunk, 0, speed};
+      run::send_command(comm_, m);
+      colour_rank_step(*d_, m, local_);
+      s_.set_wall_speed(speed);
+      return;
+    }
     if (sc_.spin_up_steps > 0) s_.set_wall_speed(std::min(1.0, double(step_) / sc_.spin_up_steps));
-    if (last_of_chunk) s_.set_outputs({shear_.data(), pressure_.data(), nu_.data()});
+    if (last_of_chunk) s_.set_outputs(f_.outputs());
     s_.step();
     if (last_of_chunk) s_.set_outputs({});
+  }
+
+  /// On ranks: the whole box's state, velocity, fields and clip counts into s_ (once per step).
+  void sync() {
+    if (!d_ || synced_ == step_) return;
+    run::send_command(comm_, {run::RankOp::kSync});
+    colour_rank_sync<T>(*d_, &s_, local_, &f_);
+    synced_ = step_;
   }
 
   ColourScan scan() const {
@@ -162,6 +291,7 @@ class ColourGradientRun : public run::RunLoop<ColourGradientRun<T>> {
 
   /// Stability and each phase's mass: returns 3 (after the diagnostic snapshot and summary) or 0.
   int check(long step) {
+    sync();
     masses_ = s_.masses();
     for (int k = 0; k < 2; ++k) drift_[k] = masses_[k] / m0_[k] - 1;
     const ColourScan sc = scan();
@@ -229,6 +359,7 @@ class ColourGradientRun : public run::RunLoop<ColourGradientRun<T>> {
   }
 
   void output(long step) {
+    sync();
     measure();
     const GrainClips& cl = s_.grain_clips();
     auto col = [](const std::optional<double>& v) { return v ? fmt::format("{:.6e}", *v) : std::string(); };
@@ -258,44 +389,29 @@ class ColourGradientRun : public run::RunLoop<ColourGradientRun<T>> {
   /// the grains', 0 in the fluid) and the order parameter and density. The rheology fields are of
   /// the output step (zero in a snapshot made by the stability check between outputs).
   void write_snapshot(long step, const std::string& name, bool series) {
+    sync();
+    if (d_ && series) {  // on ranks: a piece per rank and a .pvti (run/ranks.hpp)
+      const std::string stem = name.substr(0, name.rfind('.'));
+      run::RankCommand m{run::RankOp::kSnapshot};
+      if (stem.size() >= sizeof m.name) throw Error("snapshot name too long: " + stem);
+      std::copy(stem.begin(), stem.end(), m.name);
+      run::send_command(comm_, m);
+      const parallel::Block& b = d_->block();
+      const std::string error = run::write_rank_pieces(
+          comm_, b, run::snapshot_geometry(sc_), colour_snapshot_arrays(d_->solver(), local_, sc_, b.halo, b.owned_n),
+          opt_.out / "vtk", stem);
+      if (!error.empty()) throw WriteError(error);
+      this->add_to_series(step, stem + ".pvti");
+      return;
+    }
     const Grid& g = s_.grid();
-    const std::size_t n = std::size_t(g.size());
-    io::CellArray fill{"fill", 1, {}}, phase{"order_parameter", 1, {}}, vel{"velocity", 3, {}}, rho{"density", 1, {}},
-        p{"pressure", 1, {}}, inr{"inertial_number", 1, {}}, nu{"viscosity", 1, {}}, gd{"shear_rate", 1, {}},
-        flags{"flags", 1, {}};
-    for (auto* a : {&fill, &phase, &rho, &p, &inr, &nu, &gd, &flags}) a->values.reserve(n);
-    vel.values.reserve(3 * n);
-    const MuI& mi = sc_.cg.grains ? sc_.cg.grains->mu_i : sc_.mu_i_params;
-    for (int z = 0; z < g.nz; ++z)
-      for (int y = 0; y < g.ny; ++y)
-        for (int x = 0; x < g.nx; ++x) {
-          const index_t c = g.index(x, y, z);
-          const std::size_t k = std::size_t(c);
-          const bool wall = s_.flags().is_wall(c);
-          const ColourCell cc = wall ? ColourCell{0, 0, 0, 0, 0} : s_.cell(x, y, z);
-          const double ph = wall ? -1 : s_.density().phi(cc.rho_r, cc.rho_b);
-          fill.values.push_back(float(0.5 * (1 + ph)));
-          phase.values.push_back(float(ph));
-          rho.values.push_back(float((cc.rho_r + cc.rho_b) * sc_.disc.units.rho0));
-          vel.values.insert(vel.values.end(), {float(u_.velocity_to_si(cc.ux)), float(u_.velocity_to_si(cc.uy)),
-                                               float(u_.velocity_to_si(cc.uz))});
-          const double P = wall ? 0 : double(pressure_[k]), rate = wall ? 0 : double(shear_[k]);
-          p.values.push_back(float(u_.pressure_to_si(P)));
-          gd.values.push_back(float(u_.shear_rate_to_si(rate)));
-          nu.values.push_back(float(wall ? 0.0 : u_.viscosity_to_si(double(nu_[k]))));
-          const double I = sc_.mu_i && P > 0 ? mi.d * rate / std::sqrt(P / mi.rho_p) : 0.0;
-          inr.values.push_back(float(I));
-          flags.values.push_back(float(s_.flags()[c]));
-        }
-    const Vec3 o = position(0, 0, 0);
-    io::ImageGeometry geo{g.nx, g.ny, g.nz, u_.dx, {o.x() - 0.5 * u_.dx, o.y() - 0.5 * u_.dx, o.z() - 0.5 * u_.dx}};
-    std::vector<io::CellArray> arrays;
-    for (io::CellArray* a : {&fill, &phase, &vel, &rho, &p, &inr, &nu, &gd, &flags}) arrays.push_back(std::move(*a));
-    io::write_vti((opt_.out / "vtk" / name).string(), geo, arrays);
+    io::write_vti((opt_.out / "vtk" / name).string(), run::snapshot_geometry(sc_),
+                  colour_snapshot_arrays(s_, f_, sc_, {0, 0, 0}, {g.nx, g.ny, g.nz}));
     if (series) this->add_to_series(step, name);
   }
 
   void write_checkpoint_file() {
+    sync();
     io::Checkpoint c;
     c.numbers = {{"format_version", kFormatVersion},
                  {"mass0_grains", m0_[0]},
@@ -325,6 +441,7 @@ class ColourGradientRun : public run::RunLoop<ColourGradientRun<T>> {
   }
 
   void finish(const std::string& status, long, const std::string& message) {
+    sync();
     const Discretisation& d = sc_.disc;
     std::string json = run::summary_head({status, message, sc_.kind_name, step_, u_.dt, seconds_since(t0_),
                                           s_.grid().size(), mlups(), mflups(), drift(), sc_.froude, regime_});
@@ -363,7 +480,7 @@ class ColourGradientRun : public run::RunLoop<ColourGradientRun<T>> {
   RunOptions opt_;
   UnitConverter u_;
   ColourGradientSolver<T> s_;
-  std::vector<T> shear_, pressure_, nu_;
+  ColourFields<T> f_;  ///< the whole box's (on ranks: gathered at each sync)
   std::ofstream ts_;
   std::optional<DrumSurface> drum_;
   std::optional<RegimeFigures> regime_;
@@ -371,13 +488,71 @@ class ColourGradientRun : public run::RunLoop<ColourGradientRun<T>> {
   std::array<double, 2> m0_{1, 1}, masses_{0, 0}, drift_{0, 0};
   double mach_max_ = 0, last_mach_ = 0, excursion_max_ = 0, last_excursion_ = 0;
   index_t fluid_cells_ = 0;
+  const parallel::Communicator& comm_ = parallel::Session::world();
+  std::optional<parallel::Distributed<ColourGradientSolver<T>>> d_;  ///< on ranks: this rank's block
+  ColourFields<T> local_;                                            ///< on ranks: the block's fields
+  long synced_ = -1;
 };
+
+/// The contract's arrays of the cells [lo, lo + n) of `s` (local coordinates), x fastest: fill is
+/// the grain share; pressure, inertial number and shear rate are the grains', 0 in the fluid; and
+/// the order parameter and density. The rheology fields are of the output step (zero in a
+/// snapshot made by the stability check between outputs).
+template <Real T>
+std::vector<io::CellArray> colour_snapshot_arrays(const ColourGradientSolver<T>& s, const ColourFields<T>& f,
+                                                  const Scene& sc, std::array<int, 3> lo, std::array<int, 3> n) {
+  const UnitConverter& u = sc.disc.units;
+  const Grid& g = s.grid();
+  const std::size_t cells = std::size_t(n[0]) * std::size_t(n[1]) * std::size_t(n[2]);
+  io::CellArray fill{"fill", 1, {}}, phase{"order_parameter", 1, {}}, vel{"velocity", 3, {}}, rho{"density", 1, {}},
+      p{"pressure", 1, {}}, inr{"inertial_number", 1, {}}, nu{"viscosity", 1, {}}, gd{"shear_rate", 1, {}},
+      flags{"flags", 1, {}};
+  for (auto* a : {&fill, &phase, &rho, &p, &inr, &nu, &gd, &flags}) a->values.reserve(cells);
+  vel.values.reserve(3 * cells);
+  const MuI& mi = sc.cg.grains ? sc.cg.grains->mu_i : sc.mu_i_params;
+  for (int z = lo[2]; z < lo[2] + n[2]; ++z)
+    for (int y = lo[1]; y < lo[1] + n[1]; ++y)
+      for (int x = lo[0]; x < lo[0] + n[0]; ++x) {
+        const index_t c = g.index(x, y, z);
+        const std::size_t k = std::size_t(c);
+        const bool wall = s.flags().is_wall(c);
+        const ColourCell cc = wall ? ColourCell{0, 0, 0, 0, 0} : s.cell(x, y, z);
+        const double ph = wall ? -1 : s.density().phi(cc.rho_r, cc.rho_b);
+        fill.values.push_back(float(0.5 * (1 + ph)));
+        phase.values.push_back(float(ph));
+        rho.values.push_back(float((cc.rho_r + cc.rho_b) * u.rho0));
+        vel.values.insert(vel.values.end(), {float(u.velocity_to_si(cc.ux)), float(u.velocity_to_si(cc.uy)),
+                                             float(u.velocity_to_si(cc.uz))});
+        const double P = wall ? 0 : double(f.pressure[k]), rate = wall ? 0 : double(f.shear[k]);
+        p.values.push_back(float(u.pressure_to_si(P)));
+        gd.values.push_back(float(u.shear_rate_to_si(rate)));
+        nu.values.push_back(float(wall ? 0.0 : u.viscosity_to_si(double(f.nu[k]))));
+        const double I = sc.mu_i && P > 0 ? mi.d * rate / std::sqrt(P / mi.rho_p) : 0.0;
+        inr.values.push_back(float(I));
+        flags.values.push_back(float(s.flags()[c]));
+      }
+  std::vector<io::CellArray> arrays;
+  for (io::CellArray* a : {&fill, &phase, &vel, &rho, &p, &inr, &nu, &gd, &flags}) arrays.push_back(std::move(*a));
+  return arrays;
+}
 
 }  // namespace
 
 int run_colour_gradient(const Case& c, const Scene& sc, const RunOptions& o) {
-  if (sc.single_precision) return ColourGradientRun<float>(c, sc, o).run();
-  return ColourGradientRun<double>(c, sc, o).run();
+  const parallel::Communicator& comm = parallel::Session::world();
+  if (!comm.root())
+    return sc.single_precision ? follow_colour<float>(sc, o.restart, o.out)
+                               : follow_colour<double>(sc, o.restart, o.out);
+  try {
+    if (sc.single_precision) return ColourGradientRun<float>(c, sc, o).run();
+    return ColourGradientRun<double>(c, sc, o).run();
+  } catch (const CaseError&) {  // before the start (a checkpoint refused): the followers stop too
+    if (comm.parallel()) run::send_command(comm, {run::RankOp::kStop, 0, 2});
+    throw;
+  } catch (...) {
+    if (comm.parallel()) run::send_command(comm, {run::RankOp::kStop, 0, 1});
+    throw;
+  }
 }
 
 }  // namespace lbm

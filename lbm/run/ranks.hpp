@@ -170,17 +170,13 @@ LiquidScan rank_check(D& d, double& mass) {
   return t;
 }
 
-/// The snapshot every rank takes on kSnapshot: its owned block as the piece `stem`_r<rank>.vti
-/// of `dir`, and on the root `stem`.pvti over every rank's piece. Returns, on the root, the first
-/// rank's error (empty if every piece was written; then the .pvti is written too).
-template <class D, class T>
-std::string rank_snapshot(D& d, const Scene& sc, const T* shear, const T* pressure, const std::filesystem::path& dir,
-                          const std::string& stem) {
-  const auto& comm = d.comm();
-  const parallel::Block& b = d.block();
+/// A snapshot on ranks: this rank's `arrays` (its owned block) as the piece `stem`_r<rank>.vti of
+/// `dir`, and on the root `stem`.pvti over every rank's piece; collective. Returns, on the root,
+/// the first rank's error (empty if every piece was written; then the .pvti is written too).
+inline std::string write_rank_pieces(const parallel::Communicator& comm, const parallel::Block& b,
+                                     const io::ImageGeometry& geo, const std::vector<io::CellArray>& arrays,
+                                     const std::filesystem::path& dir, const std::string& stem) {
   auto piece_name = [&](int r) { return stem + "_r" + std::to_string(r) + ".vti"; };
-  const auto arrays = snapshot_arrays(d.solver(), shear, pressure, sc, b.halo, b.owned_n);
-  const io::ImageGeometry geo = snapshot_geometry(sc);
   std::string error;
   try {
     io::write_vti_piece((dir / piece_name(comm.rank())).string(), geo, {b.owned_lo, b.owned_n}, arrays);
@@ -205,6 +201,15 @@ std::string rank_snapshot(D& d, const Scene& sc, const T* shear, const T* pressu
     return e.what();
   }
   return {};
+}
+
+/// The free-surface snapshot every rank takes on kSnapshot (write_rank_pieces).
+template <class D, class T>
+std::string rank_snapshot(D& d, const Scene& sc, const T* shear, const T* pressure, const std::filesystem::path& dir,
+                          const std::string& stem) {
+  const parallel::Block& b = d.block();
+  return write_rank_pieces(d.comm(), b, snapshot_geometry(sc),
+                           snapshot_arrays(d.solver(), shear, pressure, sc, b.halo, b.owned_n), dir, stem);
 }
 
 /// A rank other than the root: steps and syncs as the root commands, until it says stop; returns

@@ -566,23 +566,18 @@ int run_scene(const Case& c, const Scene& sc, const RunOptions& o) {
   // SIGINT / SIGTERM finish the current step, write a checkpoint and the summary, exit 130.
   run::install_signal_handlers();
   const parallel::Communicator& world = parallel::Session::world();
-  if (world.parallel() && !sc.colour_gradient) {
+  if (world.parallel()) {
     // Every rank refuses alike, before anything is written or sent.
+    const int halo = sc.colour_gradient ? parallel::kColourGradientHalo : parallel::kFreeSurfaceHalo;
     try {
-      (void)parallel::choose_dims(sc.setup.grid, world.size(), parallel::kFreeSurfaceHalo);
+      (void)parallel::choose_dims(sc.setup.grid, world.size(), halo);
     } catch (const Error& e) {
-      throw CaseError(std::string(e.what()) + "; the free surface needs " + std::to_string(parallel::kFreeSurfaceHalo) +
-                      " halo layers on every cut side (docs/scaling.md)");
+      throw CaseError(std::string(e.what()) + "; the " +
+                      (sc.colour_gradient ? "colour-gradient model" : "free surface") + " needs " +
+                      std::to_string(halo) + " halo layers on every cut side (docs/scaling.md)");
     }
   }
-  if (sc.colour_gradient) {
-    if (world.parallel())
-      throw CaseError(
-          "ambient.model = \"colour_gradient\" runs on one rank: the colour-gradient model is not decomposed "
-          "over MPI ranks yet (docs/scaling.md); run lbm_drum without mpirun, or with ambient.model = "
-          "\"free_surface\"");
-    return run_colour_gradient(c, sc, o);
-  }
+  if (sc.colour_gradient) return run_colour_gradient(c, sc, o);
   return sc.single_precision ? run_precision<float>(c, sc, o) : run_precision<double>(c, sc, o);
 }
 

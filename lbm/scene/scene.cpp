@@ -73,6 +73,17 @@ void colour_gradient_drum(const Case& c, Scene& s) {
 
 }  // namespace
 
+std::function<ColourCell(int, int, int)> colour_gradient_initial(const Scene& sc) {
+  const colour::DensityRatio density = colour::DensityRatio::of(sc.cg.rho_r, sc.cg.rho_b);
+  const double level = sc.fill_level;
+  const auto share = [level](int y) { return 0.5 * (1 - std::tanh((y - level) / 2.0)); };
+  const std::vector<double> p = density.hydrostatic_column(sc.cg.grid.ny - 1, 1.0 / 3, sc.disc.g_lat, share);
+  return [=](int, int y, int) {
+    const auto rho = density.densities_at(share(y), p[std::size_t(y)]);
+    return ColourCell{rho[0], rho[1], 0, 0, 0};
+  };
+}
+
 double segment_height(double fraction, double R) {
   // Area of the segment of height h: R^2 acos((R - h)/R) - (R - h) sqrt(2 R h - h^2).
   double lo = 0, hi = 2 * R;

@@ -77,6 +77,12 @@ struct Scene {
 /// Builds the scene of a validated case; throws CaseError for inconsistent values.
 Scene build_scene(const Case& c);
 
+/// The initial state of a colour-gradient drum (ambient.model = "colour_gradient"), at global
+/// cell coordinates: a flat bed of grains below fill_level and the fluid above, in hydrostatic
+/// balance (the fluid's pressure 1/3 at the top of the box); the interface a tanh of width 2
+/// cells, the recolouring's own.
+std::function<ColourCell(int, int, int)> colour_gradient_initial(const Scene& sc);
+
 /// Fill height (from the bottom of the disc) of a flat bed that fills `fraction` of a disc of
 /// radius R: the circular segment's area is fraction * pi R^2.
 double segment_height(double fraction, double R);

@@ -44,6 +44,7 @@
 #include "lbm/colour_gradient/surface_tension.hpp"
 #include "lbm/core/aligned_buffer.hpp"
 #include "lbm/core/error.hpp"
+#include "lbm/core/exact_sum.hpp"
 #include "lbm/core/types.hpp"
 #include "lbm/field/flag_field.hpp"
 #include "lbm/field/pdf_field.hpp"
@@ -81,6 +82,10 @@ struct ColourGradientSetup {
   std::array<double, 3> gravity{0, 0, 0};        ///< acceleration, times each cell's density
   double magic = 3.0 / 16.0;                     ///< TRT Lambda
   std::optional<GrainRheology> grains;           ///< R is a granular phase (mu(I)); else Newtonian nu_r
+  /// Where this box sits in the global one (a rank's block, parallel/): walls and the potential
+  /// are evaluated at global coordinates, and only the owned cells count in the step's sums.
+  /// Default: the whole box.
+  BoxPlacement placement{};
 };
 
 /// Cells of the grain phase clipped at the bounds of GrainRheology in the last step.
@@ -118,8 +123,8 @@ class ColourGradientSolver {
         b_next_(s.grid) {
     if (!(s.nu_r > 0) || !(s.nu_b > 0)) throw Error("colour gradient: the viscosities must be positive");
     if (!(s.beta > 0) || s.beta > 1) throw Error("colour gradient: beta must be in (0, 1]");
-    flag_walls(s.walls, flags_);
-    links_ = build_links(s.walls, flags_, WallScheme::kHalfWay);
+    flag_walls(s.walls, flags_, s.placement);
+    links_ = build_links(s.walls, flags_, WallScheme::kHalfWay, s.placement);
     wall_added_.assign(2 * links_.cells.size(), 0.0);
     const std::size_t n = std::size_t(s.grid.size());
     phi_ = AlignedBuffer<T>(n, T(0));
@@ -215,6 +220,16 @@ class ColourGradientSolver {
     v("liquid_level", &liquid_level_, std::size_t(1));
   }
 
+  /// The fields of the last collision that cell() and max_speed() read besides the state, by
+  /// name: the velocity's components (a run on ranks gathers them into the root's whole-box
+  /// solver with the state, run/colour_gradient_run.cpp).
+  template <class Visitor>
+  void visit_velocity(Visitor&& v) {
+    const std::size_t n = std::size_t(grid().size());
+    v("velocity_x", velocity_[0].data(), n), v("velocity_y", velocity_[1].data(), n),
+        v("velocity_z", velocity_[2].data(), n);
+  }
+
   ColourCell cell(int x, int y, int z) const {
     const index_t n = grid().index(x, y, z);
     double rr = 0, rb = 0;
@@ -235,14 +250,39 @@ class ColourGradientSolver {
 
   /// Total mass of each colour over the fluid cells.
   std::array<double, 2> masses() const {
-    double mr = 0, mb = 0;
-    for (index_t n = 0; n < grid().size(); ++n) {
-      if (flags_.is_wall(n)) continue;
-      for (int i = 0; i < L::Q; ++i) mr += r_(n, i), mb += b_(n, i);
-      if constexpr (kCarry) mr += double(carry_r_[std::size_t(n)]), mb += double(carry_b_[std::size_t(n)]);
-    }
-    return {mr, mb};
+    const auto m = owned_masses();
+    return {m[0].value(), m[1].value()};
   }
+  /// The mass of each colour over the owned fluid cells (every cell of a whole box), each row in
+  /// order and the rows summed exactly: the ranks' sums add up to the serial masses.
+  std::array<ExactSum, 2> owned_masses() const {
+    std::array<ExactSum, 2> m;
+    for_each_owned_row([&](int y, int z) {
+      double mr = 0, mb = 0;
+      for (int x = 0; x < grid().nx; ++x) {
+        const index_t n = grid().index(x, y, z);
+        if (flags_.is_wall(n)) continue;
+        for (int i = 0; i < L::Q; ++i) mr += r_(n, i), mb += b_(n, i);
+        if constexpr (kCarry) mr += double(carry_r_[std::size_t(n)]), mb += double(carry_b_[std::size_t(n)]);
+      }
+      m[0].add(mr), m[1].add(mb);
+    });
+    return m;
+  }
+
+  /// On a rank's box: called in each step with the sums of the liquid's pressure level and of the
+  /// walls' net mass of each colour over the owned cells; it must make them the sums over every
+  /// rank (parallel/distributed.hpp).
+  void set_global_sum(GlobalSum f) { global_sum_ = std::move(f); }
+  /// After the halo was overwritten (parallel/): nothing of this model is derived from it.
+  void halo_loaded() {}
+  /// Nothing of this model's state is scratch (the name the parallel tests call on every solver).
+  void clear_scratch() {}
+  /// After a checkpoint's state was loaded (parallel/checkpoint.hpp): nothing is derived from it.
+  void state_loaded(long) {}
+  /// Sets the grain clip counts (a run on ranks: their sums over the ranks, run/colour_gradient_run.cpp).
+  void set_grain_clips(const GrainClips& c) { grain_clips_ = c; }
+  const ColourGradientSetup& setup() const { return setup_; }
 
   /// Largest |u| of the last collision over the fluid cells.
   double max_speed() const {
@@ -263,6 +303,15 @@ class ColourGradientSolver {
   }
 
  private:
+  /// fn(y, z) for every owned row (x is never cut, parallel/decomposition.hpp), in order.
+  template <class Fn>
+  void for_each_owned_row(Fn fn) const {
+    const Grid& g = grid();
+    const BoxPlacement& box = setup_.placement;
+    for (int z = box.halo[2]; z < g.nz - box.halo[2]; ++z)
+      for (int y = box.halo[1]; y < g.ny - box.halo[1]; ++y) fn(y, z);
+  }
+
   /// fn(x, y, z, n, row) for every fluid cell, rows split across the threads.
   template <class Fn>
   void for_each_fluid_cell(Fn fn) const {
@@ -309,25 +358,30 @@ class ColourGradientSolver {
   /// result does not depend on the number of threads); unchanged when there is no such cell.
   /// g.(x - x_c) at cell (x, y, z): the hydrostatic pressure of a fluid of density rho below x_c
   /// is rho times this.
+  /// (Global coordinates, so a rank's box sees the serial potential.)
   double potential(int x, int y, int z) const {
     const Vec3& c = setup_.grains->centre;
+    const Vec3 p = setup_.placement.global(x, y, z);
     const auto& g = setup_.gravity;
-    return g[0] * (x - c.x()) + g[1] * (y - c.y()) + g[2] * (z - c.z());
+    return g[0] * (p.x() - c.x()) + g[1] * (p.y() - c.y()) + g[2] * (p.z() - c.z());
   }
 
   void liquid_level() {
     const Grid& g = grid();
-    double sum = 0;
-    long count = 0;
-    for (int z = 0; z < g.nz; ++z)
-      for (int y = 0; y < g.ny; ++y)
-        for (int x = 0; x < g.nx; ++x) {
-          const std::size_t k = std::size_t(g.index(x, y, z));
-          if (flags_.is_wall(index_t(k)) || !(phi_[k] < T(-0.99))) continue;
-          sum += density_.pressure(double(rho_r_[k]), double(rho_b_[k])) - density_.rho_b0 * potential(x, y, z);
-          ++count;
-        }
-    if (count > 0) liquid_level_ = sum / double(count);
+    ExactSum sum;
+    std::int64_t count = 0;
+    for_each_owned_row([&](int y, int z) {
+      double row = 0;
+      for (int x = 0; x < g.nx; ++x) {
+        const std::size_t k = std::size_t(g.index(x, y, z));
+        if (flags_.is_wall(index_t(k)) || !(phi_[k] < T(-0.99))) continue;
+        row += density_.pressure(double(rho_r_[k]), double(rho_b_[k])) - density_.rho_b0 * potential(x, y, z);
+        ++count;
+      }
+      sum.add(row);
+    });
+    if (global_sum_) global_sum_({&sum, 1}, {&count, 1});
+    if (count > 0) liquid_level_ = sum.value() / double(count);
   }
 
   void gradients() {
@@ -479,9 +533,16 @@ class ColourGradientSolver {
     return (tau - T(0.5)) / T(3);
   }
 
+  /// Over the owned cells (every cell of a whole box): the ranks' counts add up to the serial ones.
   void count_grain_clips() {
     GrainClips c;
-    for (std::uint8_t v : clip_) c.at_min += v == 1, c.at_max += v >= 2, c.unyielded += v == 3;
+    for_each_owned_row([&](int y, int z) {
+      const std::size_t first = std::size_t(grid().index(0, y, z));
+      for (std::size_t k = first; k < first + std::size_t(grid().nx); ++k) {
+        const std::uint8_t v = clip_[k];
+        c.at_min += v == 1, c.at_max += v >= 2, c.unyielded += v == 3;
+      }
+    });
     grain_clips_ = c;
   }
 
@@ -519,12 +580,25 @@ class ColourGradientSolver {
       }
       wall_added_[2 * k] = double(rr) * added, wall_added_[2 * k + 1] = double(rb) * added;
     }
-    // In a fixed order: the result does not depend on the number of threads.
-    double add_r = 0, add_b = 0, total_r = 0, total_b = 0;
-    for (std::size_t k = 0; k < links_.cells.size(); ++k) add_r += wall_added_[2 * k], add_b += wall_added_[2 * k + 1];
+    // Exact sums over the owned cells (core/exact_sum.hpp; each row of the totals in order): the
+    // result depends neither on the number of threads nor on the split over ranks.
+    std::array<ExactSum, 4> sums;  // added R, added B, total R, total B
+    for (std::size_t k = 0; k < links_.cells.size(); ++k)
+      if (links_.counted.empty() || links_.counted[k])
+        sums[0].add(wall_added_[2 * k]), sums[1].add(wall_added_[2 * k + 1]);
+    if (global_sum_) global_sum_({sums.data(), 2}, {});
+    const double add_r = sums[0].value(), add_b = sums[1].value();
     if (add_r != 0 || add_b != 0) {
-      for (index_t n = 0; n < g.size(); ++n)
-        if (!flags_.is_wall(n)) total_r += double(rho_r_[std::size_t(n)]), total_b += double(rho_b_[std::size_t(n)]);
+      for_each_owned_row([&](int y, int z) {
+        double tr = 0, tb = 0;
+        for (int x = 0; x < g.nx; ++x) {
+          const index_t n = g.index(x, y, z);
+          if (!flags_.is_wall(n)) tr += double(rho_r_[std::size_t(n)]), tb += double(rho_b_[std::size_t(n)]);
+        }
+        sums[2].add(tr), sums[3].add(tb);
+      });
+      if (global_sum_) global_sum_({sums.data() + 2, 2}, {});
+      const double total_r = sums[2].value(), total_b = sums[3].value();
       const double share_r = total_r > 0 ? add_r / total_r : 0.0, share_b = total_b > 0 ? add_b / total_b : 0.0;
       for_each_fluid_cell([&](int, index_t n, const RowNeighbours&) {
         const std::size_t m = std::size_t(n);
@@ -559,6 +633,7 @@ class ColourGradientSolver {
   std::array<AlignedBuffer<T>, 6> grad_rho_;  ///< grad rho_R, grad rho_B (density ratio only)
   std::vector<index_t> wet_walls_;
   std::vector<double> wall_added_;  ///< per wall-link cell: the mass of each colour its links added
+  GlobalSum global_sum_;            ///< a rank's box: makes the step's sums global (set_global_sum)
 };
 
 }  // namespace lbm

@@ -1,10 +1,13 @@
-// The free-surface solver on MPI ranks against the serial run (parallel/distributed.hpp): after
-// N steps every array of the state, gathered from the ranks' owned blocks, is bit-identical to
-// the serial solver's, for every split of the box the rank count allows (y, z, and both).
+// The free-surface and colour-gradient solvers on MPI ranks against the serial run
+// (parallel/distributed.hpp): after N steps every array of the state, gathered from the ranks'
+// owned blocks, is bit-identical to the serial solver's, for every split of the box the rank
+// count allows (y, z, and both).
 // Run by CTest under `mpirun --oversubscribe -np 2` and `-np 4` (label `mpi`), and on one rank
 // without a launcher.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -45,9 +48,14 @@ template <class S>
 Arrays gathered_state(Distributed<S>& d) {
   Arrays a;
   d.solver().clear_scratch();
-  d.solver().visit_state([&](const char* name, auto* p, std::size_t) {
-    const auto global = gather_owned(d.block(), d.comm(), p);
+  d.solver().visit_state([&](const char* name, auto* p, std::size_t n) {
     a.names.emplace_back(name);
+    if (n != std::size_t(d.block().local().size())) {  // a value of the whole state: the root's
+      const auto* b = reinterpret_cast<const char*>(p);
+      a.bytes.emplace_back(b, b + n * sizeof(*p));
+      return;
+    }
+    const auto global = gather_owned(d.block(), d.comm(), p);
     const auto* b = reinterpret_cast<const char*>(global.data());
     a.bytes.emplace_back(b, b + global.size() * sizeof(global[0]));
   });
@@ -110,13 +118,12 @@ std::string compare(const Scene& sc, std::array<int, 3> dims, int width, long st
 }
 
 /// The splits of `ranks` ranks over y and z this box allows with the model's halo.
-std::vector<std::array<int, 3>> splits(const Grid& g, int ranks) {
+std::vector<std::array<int, 3>> splits(const Grid& g, int ranks, int halo = kFreeSurfaceHalo) {
   std::vector<std::array<int, 3>> out;
   for (int py = 1; py <= ranks; ++py)
     if (ranks % py == 0) {
       const int pz = ranks / py;
-      if ((py == 1 || g.ny / py >= kFreeSurfaceHalo) && (pz == 1 || g.nz / pz >= kFreeSurfaceHalo))
-        out.push_back({1, py, pz});
+      if ((py == 1 || g.ny / py >= halo) && (pz == 1 || g.nz / pz >= halo)) out.push_back({1, py, pz});
     }
   return out;
 }
@@ -190,6 +197,64 @@ TEST(Decomposition, TooNarrowAHaloBreaksTheIdentity) {
   ASSERT_GE(Session::world().size(), 2) << "needs 2 ranks (MPI.one_rank filters it out)";
   const Scene sc = scene_of(kEndWalls);
   EXPECT_NE(compare(sc, {1, Session::world().size(), 1}, 1, 50), "");
+}
+
+// The colour-gradient model (solver/colour_gradient_solver.hpp): the end-wall drum of grains
+// (mu(I)) in a liquid, cut the same ways. Its step's global couplings are the liquid's pressure
+// level and each colour's wall mass and total, summed exactly.
+const std::vector<std::string> kColourDrum = [] {
+  std::vector<std::string> v = kEndWalls;
+  for (const char* s : {"ambient.model=\"colour_gradient\"", "numerics.wall=\"half_way\"", "ambient.nu=2e-4"})
+    v.emplace_back(s);
+  return v;
+}();
+
+/// As compare(), for the colour-gradient solver; *mass_diff: the largest difference of a colour's
+/// global mass from the serial one.
+template <class T = double>
+std::string compare_colour(const Scene& sc, std::array<int, 3> dims, int width, long steps,
+                           double* mass_diff = nullptr) {
+  const Communicator& comm = Session::world();
+  const Block b = make_block(sc.cg.grid, dims, comm.rank(), width);
+  Distributed<ColourGradientSolver<T>> d(sc.cg, b, comm);
+  d.initialise(colour_gradient_initial(sc));
+  for (long k = 0; k < steps; ++k) d.solver().set_wall_speed(wall_speed(sc, k)), d.step();
+  const std::array<double, 2> m = d.masses();
+  const Arrays got = gathered_state(d);
+  Arrays want;
+  std::array<double, 2> serial_m{0, 0};
+  if (comm.root()) {
+    ColourGradientSolver<T> s(sc.cg);
+    s.initialise(colour_gradient_initial(sc));
+    for (long k = 0; k < steps; ++k) s.set_wall_speed(wall_speed(sc, k)), s.step();
+    serial_m = s.masses();
+    want = serial_state(s);
+  }
+  if (mass_diff) *mass_diff = comm.root() ? std::max(std::abs(m[0] - serial_m[0]), std::abs(m[1] - serial_m[1])) : 0.0;
+  return differences(want, got);
+}
+
+// Every split the rank count allows, in double and float: the state (both colours' populations,
+// float's carried roundings, the liquid level) and each colour's mass after 150 steps equal the
+// serial run's.
+TEST(ColourDecomposition, DrumOfGrainsInALiquidIsBitIdentical) {
+  const Scene sc = scene_of(kColourDrum);
+  ASSERT_TRUE(sc.colour_gradient);
+  ASSERT_TRUE(sc.cg.grains.has_value());
+  const auto ds = splits(sc.cg.grid, Session::world().size(), kColourGradientHalo);
+  ASSERT_FALSE(ds.empty());
+  for (const auto& d : ds) {
+    double dm = 1;
+    EXPECT_EQ(compare_colour(sc, d, kColourGradientHalo, 150, &dm), "") << "split " << name(d);
+    EXPECT_EQ(dm, 0.0) << "split " << name(d);
+    EXPECT_EQ(compare_colour<float>(sc, d, kColourGradientHalo, 150), "") << "float, split " << name(d);
+  }
+}
+
+TEST(ColourDecomposition, TooNarrowAHaloBreaksTheIdentity) {
+  ASSERT_GE(Session::world().size(), 2) << "needs 2 ranks (MPI.one_rank filters it out)";
+  const Scene sc = scene_of(kColourDrum);
+  EXPECT_NE(compare_colour(sc, {1, Session::world().size(), 1}, 1, 50), "");
 }
 
 }  // namespace

@@ -2,22 +2,24 @@
 """lbm_drum on MPI ranks as a user runs it (docs/scaling.md), against the serial run.
 
     lbm_drum_mpi.py identical CASE
-        CASE "default" (the default case) or "end_walls" (a drum with end walls, long enough to be
-        cut along its axis): run serially, on 2 and on 4 ranks (mpirun --oversubscribe); every
+        CASE "default" (the default case), "end_walls" (a drum with end walls, long enough to be
+        cut along its axis) or "colour" (that drum with its grains in a liquid, the colour-gradient
+        model): run serially, on 2 and on 4 ranks (mpirun --oversubscribe); every
         snapshot (a .vti serially, a .pvti over the ranks' pieces on ranks) has the same fields bit
         for bit, every checkpoint array is equal bit for bit, the time
         series equal in every column but the two tau-clip fractions (a rank counts the cells it
         collides, its halo included: docs/scaling.md), summary.json equal in its figures
-    lbm_drum_mpi.py restart
-        the end-wall drum on 2 ranks, stopped at its first checkpoint's step (the run ends there),
+    lbm_drum_mpi.py restart [CASE]
+        the end-wall drum (CASE "end_walls", the default, or "colour") on 2 ranks, stopped at its
+        first checkpoint's step (the run ends there),
         is continued with --restart on 1 and on 4 ranks: both end with every checkpoint array and
         snapshot of the uninterrupted serial run, and the 4-rank restart with every time-series row
         and summary figure of the 1-rank one (a restart, serial too, does not carry the conversion
         counters and the last conversion step of each cell, so its flicker counts and summed
         conversions differ from an uninterrupted run's: docs/scaling.md)
     lbm_drum_mpi.py refuse
-        the colour-gradient model on 2 ranks, and the default case on 16 ranks (blocks thinner
-        than the halo), are refused (exit 2, the reason once, nothing written)
+        the default case on 16 ranks (blocks thinner than the halo) is refused (exit 2, the reason
+        once, nothing written)
 
 LBM_DRUM names the binary, MPIEXEC the launcher.
 """
@@ -45,6 +47,14 @@ CASES = {
                   "--set", "drum.fill=0.5", "--set", "drum.omega=2.0", "--set", "drum.spin_up=0.05",
                   "--set", "run.end_time=0.4", "--set", "run.output_interval=0.1"],
 }
+# The colour-gradient model's step costs some 10 times the free surface's: half the time.
+CASES["colour"] = [a.replace("end_time=0.4", "end_time=0.2").replace("interval=0.1", "interval=0.05")
+                   for a in CASES["end_walls"]] + ["--set", "ambient.model=colour_gradient", "--set",
+                                                   "numerics.wall=half_way", "--set", "ambient.nu=2e-4"]
+
+
+def end_time(args):
+    return float(next(a for a in args if a.startswith("run.end_time=")).split("=")[1])
 # Columns of timeseries.csv a rank counts over its own box, halo included.
 HALO_COUNTED = {"fraction_tau_min", "fraction_tau_max"}
 # summary.json entries of the machine, not of the flow.
@@ -128,17 +138,18 @@ def identical(case):
     return problems
 
 
-def restart():
+def restart(case):
     problems = []
-    args = CASES["end_walls"] + ["--set", "run.checkpoint_interval=0.2"]
+    t = end_time(CASES[case])
+    args = CASES[case] + ["--set", f"run.checkpoint_interval={t / 2:g}"]
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         serial = tmp / "serial"
         check(run(serial, args).returncode == 0, "the serial run ends (exit 0)", problems)
-        # The 2-rank run up to its first checkpoint (0.2 s): a run of that length ends with it.
+        # The 2-rank run up to its first checkpoint (half-way): a run of that length ends with it.
         first = tmp / "np2_first_half"
-        half = [a if a != "run.end_time=0.4" else "run.end_time=0.2" for a in args]
-        check(run(first, half, 2).returncode == 0, "the 2-rank run to 0.2 s ends (exit 0)", problems)
+        half = [a if not a.startswith("run.end_time=") else f"run.end_time={t / 2:g}" for a in args]
+        check(run(first, half, 2).returncode == 0, f"the 2-rank run to {t / 2:g} s ends (exit 0)", problems)
         ckpts = sorted((first / "checkpoint").glob("*.h5"))
         check(bool(ckpts), "it wrote a checkpoint", problems)
         if not ckpts:
@@ -157,13 +168,6 @@ def restart():
 def refuse():
     problems = []
     with tempfile.TemporaryDirectory() as tmp:
-        out = Path(tmp) / "cg"
-        p = run(out, ["--set", "ambient.model=colour_gradient", "--set", "numerics.wall=half_way", "--set",
-                      "ambient.nu=2e-4", "--set", "numerics.cells_across=32"], 2)
-        check(p.returncode == 2, f"colour gradient on 2 ranks: exit 2 (got {p.returncode})", problems)
-        check("runs on one rank" in p.stderr, "the message says it runs on one rank", problems)
-        check(p.stderr.count("lbm_drum:") == 1, "the message is printed once (by the root)", problems)
-        check(not out.exists(), "nothing was written", problems)
         # 16 ranks cannot cut the default case's 68 x 68 x 4 box into blocks of 5 cells.
         out = Path(tmp) / "np16"
         p = run(out, ["--set", "run.end_time=0.1", "--set", "run.output_interval=0.05"], 16)
@@ -176,6 +180,11 @@ def refuse():
 
 if __name__ == "__main__":
     what = sys.argv[1]
-    problems = identical(sys.argv[2]) if what == "identical" else restart() if what == "restart" else refuse()
+    if what == "identical":
+        problems = identical(sys.argv[2])
+    elif what == "restart":
+        problems = restart(sys.argv[2] if len(sys.argv) > 2 else "end_walls")
+    else:
+        problems = refuse()
     print("FAILED: " + "; ".join(problems) if problems else "all held")
     sys.exit(1 if problems else 0)
