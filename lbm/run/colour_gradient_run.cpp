@@ -173,14 +173,9 @@ class ColourGradientRun : public run::RunLoop<ColourGradientRun<T>> {
 
   /// Runs the scene; on ranks the followers start with it and stop with its exit status.
   int run() {
-    if (d_) {
-      run::send_command(comm_, {run::RankOp::kStart});
-      if (opt_.restart) parallel::read_checkpoint(*opt_.restart, *d_);
-      synced_ = step_;  // s_ holds the checkpoint's (or the initial) state
-    }
-    const int rc = this->guarded([&] { return run_steps(); });
-    if (d_) run::send_command(comm_, {run::RankOp::kStop, 0, rc});
-    return rc;
+    return run::drive_followers(
+        d_ ? &*d_ : nullptr, opt_.restart, [&] { return this->guarded([&] { return run_steps(); }); },
+        [&] { synced_ = step_; });  // s_ holds the checkpoint's (or the initial) state
   }
 
  private:
@@ -543,16 +538,10 @@ int run_colour_gradient(const Case& c, const Scene& sc, const RunOptions& o) {
   if (!comm.root())
     return sc.single_precision ? follow_colour<float>(sc, o.restart, o.out)
                                : follow_colour<double>(sc, o.restart, o.out);
-  try {
+  return run::stop_followers_on_error(comm, [&] {
     if (sc.single_precision) return ColourGradientRun<float>(c, sc, o).run();
     return ColourGradientRun<double>(c, sc, o).run();
-  } catch (const CaseError&) {  // before the start (a checkpoint refused): the followers stop too
-    if (comm.parallel()) run::send_command(comm, {run::RankOp::kStop, 0, 2});
-    throw;
-  } catch (...) {
-    if (comm.parallel()) run::send_command(comm, {run::RankOp::kStop, 0, 1});
-    throw;
-  }
+  });
 }
 
 }  // namespace lbm

@@ -212,6 +212,37 @@ std::string rank_snapshot(D& d, const Scene& sc, const T* shear, const T* pressu
                            snapshot_arrays(d.solver(), shear, pressure, sc, b.halo, b.owned_n), dir, stem);
 }
 
+/// The root's run on ranks, `d` set (a serial run: null): starts the followers, loads this rank's
+/// block of the restart checkpoint, runs `steps()` and stops the followers with its exit status.
+/// `synced()` is called once the root's whole-box solver and the blocks hold the same state.
+template <class D, class Steps, class Synced>
+int drive_followers(D* d, const std::optional<std::string>& restart, Steps steps, Synced synced) {
+  if (d) {
+    send_command(d->comm(), {RankOp::kStart});
+    if (restart) parallel::read_checkpoint(*restart, *d);
+    synced();
+  }
+  const int rc = steps();
+  if (d) send_command(d->comm(), {RankOp::kStop, 0, rc});
+  return rc;
+}
+
+/// The root's `run()`: if it throws before it stopped the followers (a checkpoint refused, an
+/// error past the guarded loop), they are stopped too, with exit 2 for a refused case and 1
+/// otherwise, and the error goes on.
+template <class Run>
+int stop_followers_on_error(const parallel::Communicator& comm, Run run) {
+  try {
+    return run();
+  } catch (const CaseError&) {
+    if (comm.parallel()) send_command(comm, {RankOp::kStop, 0, 2});
+    throw;
+  } catch (...) {
+    if (comm.parallel()) send_command(comm, {RankOp::kStop, 0, 1});
+    throw;
+  }
+}
+
 /// A rank other than the root: steps and syncs as the root commands, until it says stop; returns
 /// the root's exit status.
 template <Real T, class Rheology>

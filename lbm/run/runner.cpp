@@ -78,14 +78,9 @@ class SceneRun : public run::RunLoop<SceneRun<T, Rheology>> {
   /// Runs the scene (exit 4 for an output that cannot be written: run/run_loop.hpp). On ranks,
   /// the followers start with it and stop with its exit status.
   int run() {
-    if (d_) {
-      run::send_command(comm_, {run::RankOp::kStart});
-      if (opt_.restart) parallel::read_checkpoint(*opt_.restart, *d_);
-      synced_ = step_;  // s_ holds the checkpoint's (or the initial) state
-    }
-    const int rc = this->guarded([&] { return run_steps(); });
-    if (d_) run::send_command(comm_, {run::RankOp::kStop, 0, rc});
-    return rc;
+    return run::drive_followers(
+        d_ ? &*d_ : nullptr, opt_.restart, [&] { return this->guarded([&] { return run_steps(); }); },
+        [&] { synced_ = step_; });  // s_ holds the checkpoint's (or the initial) state
   }
 
   int run_steps() {
@@ -548,16 +543,10 @@ int run_precision(const Case& c, const Scene& sc, const RunOptions& o) {
   if (!comm.root())
     return sc.mu_i ? run::follow<T, MuI>(sc, o.restart, o.out, sc.mu_i_params)
                    : run::follow<T, Newtonian>(sc, o.restart, o.out, sc.newtonian);
-  try {
+  return run::stop_followers_on_error(comm, [&] {
     if (sc.mu_i) return SceneRun<T, MuI>(c, sc, o, sc.mu_i_params).run();
     return SceneRun<T, Newtonian>(c, sc, o, sc.newtonian).run();
-  } catch (const CaseError&) {  // before the start (a checkpoint refused): the followers stop too
-    if (comm.parallel()) run::send_command(comm, {run::RankOp::kStop, 0, 2});
-    throw;
-  } catch (...) {
-    if (comm.parallel()) run::send_command(comm, {run::RankOp::kStop, 0, 1});
-    throw;
-  }
+  });
 }
 
 }  // namespace
