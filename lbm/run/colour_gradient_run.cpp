@@ -56,9 +56,10 @@ struct ColourScan {
 
 // On MPI ranks (docs/scaling.md) the colour-gradient run follows the free surface's scheme
 // (run/ranks.hpp): every rank steps its block (parallel::Distributed, kColourGradientHalo layers),
-// the root broadcasts each command, and at each stability check, output and checkpoint the blocks
-// are gathered into the root's whole-box solver, which the serial code measures, checks and
-// checkpoints. Each rank writes its piece of a snapshot.
+// the root broadcasts each command, the stability check combines the ranks' scans
+// (colour_rank_check), and at each output and checkpoint the blocks are gathered into the root's
+// whole-box solver, which the serial code measures and checkpoints. Each rank writes its piece of
+// a snapshot.
 
 /// This rank's block: the split of y and z with the smallest cut, even cuts (every fluid cell of
 /// this model costs the same).
@@ -112,6 +113,69 @@ template <Real T>
 std::vector<io::CellArray> colour_snapshot_arrays(const ColourGradientSolver<T>& s, const ColourFields<T>& f,
                                                   const Scene& sc, std::array<int, 3> lo, std::array<int, 3> n);
 
+/// The stability scan of the fluid cells (x, y, z) for which counted(x, y, z), in index order: the
+/// first non-finite cell, and the first cell of the largest Mach number and pressure excursion.
+template <Real T, class Counted>
+ColourScan colour_scan(const ColourGradientSolver<T>& s, Counted counted) {
+  const Grid& g = s.grid();
+  ColourScan r;
+  const colour::DensityRatio& d = s.density();
+  for (int z = 0; z < g.nz; ++z)
+    for (int y = 0; y < g.ny; ++y)
+      for (int x = 0; x < g.nx; ++x) {
+        const index_t n = g.index(x, y, z);
+        if (s.flags().is_wall(n) || !counted(x, y, z)) continue;
+        const ColourCell c = s.cell(x, y, z);
+        const double u2 = c.ux * c.ux + c.uy * c.uy + c.uz * c.uz;
+        if (!std::isfinite(c.rho_r) || !std::isfinite(c.rho_b) || !std::isfinite(u2)) {
+          if (r.finite) r.finite = false, r.bad = n;
+          continue;
+        }
+        const double e = std::abs(3 * d.pressure(c.rho_r, c.rho_b) - 1);
+        if (e > r.excursion) r.excursion = e, r.excursion_at = n;
+        const double cs2 = d.phi(c.rho_r, c.rho_b) > 0 ? d.cs2_r : d.cs2_b;
+        const double mach = std::sqrt(u2 / cs2);
+        if (mach > r.mach) r.mach = mach, r.fastest = n;
+      }
+  return r;
+}
+
+/// The check every rank takes on kCheck, without gathering the state: each rank scans its owned
+/// cells, and the root combines the scans as the serial scan of the whole box finds them (the
+/// cells as global indices; ties go to the first cell in index order, as the serial scan's strict
+/// comparisons do). `masses`: each colour's, exact over the ranks (the serial masses to the bit).
+/// Returns the combined scan on the root, the rank's own elsewhere.
+template <Real T>
+ColourScan colour_rank_check(parallel::Distributed<ColourGradientSolver<T>>& d, std::array<double, 2>& masses) {
+  const auto& comm = d.comm();
+  const parallel::Block& b = d.block();
+  const Grid g = b.local();
+  ColourScan r = colour_scan(d.solver(), [&](int x, int y, int z) { return b.owns(x, y, z); });
+  auto global_index = [&](index_t n) -> index_t {
+    if (n < 0) return -1;
+    const auto [x, y, z] = g.coords(n);
+    const auto [gx, gy, gz] = b.global_cell(x, y, z);
+    return b.global.index(gx, gy, gz);
+  };
+  r.bad = global_index(r.bad), r.fastest = global_index(r.fastest), r.excursion_at = global_index(r.excursion_at);
+  masses = d.masses();
+  const std::vector<char> all = comm.gather(&r, sizeof r);
+  if (!comm.root()) return r;
+  auto better = [](double v, index_t at, double best, index_t best_at) {
+    return at >= 0 && (best_at < 0 || v > best || (v == best && at < best_at));
+  };
+  ColourScan t;
+  for (int k = 0; k < comm.size(); ++k) {
+    ColourScan q;
+    std::memcpy(&q, all.data() + std::size_t(k) * sizeof q, sizeof q);
+    if (!q.finite && (t.finite || q.bad < t.bad)) t.finite = false, t.bad = q.bad;
+    if (better(q.mach, q.fastest, t.mach, t.fastest)) t.mach = q.mach, t.fastest = q.fastest;
+    if (better(q.excursion, q.excursion_at, t.excursion, t.excursion_at))
+      t.excursion = q.excursion, t.excursion_at = q.excursion_at;
+  }
+  return t;
+}
+
 /// A rank other than the root: steps, syncs and writes its pieces as the root commands, until it
 /// says stop; returns the root's exit status.
 template <Real T>
@@ -139,8 +203,11 @@ int follow_colour(const Scene& sc, const std::optional<std::string>& restart, co
                                std::string(m.name));
         break;
       }
-      case run::RankOp::kCheck:
+      case run::RankOp::kCheck: {
+        std::array<double, 2> masses{};
+        colour_rank_check(d, masses);
         break;
+      }
       case run::RankOp::kStop:
         return m.code;
     }
@@ -206,9 +273,10 @@ class ColourGradientRun : public run::RunLoop<ColourGradientRun<T>> {
         const parallel::Block& b = d_->block();
         fmt::print(
             "MPI: {} ranks, the box cut {} x {} (y x z), the root's block {} x {} x {} owned cells, {} halo layers; "
-            "the root gathers the state at each stability check, output and checkpoint (docs/scaling.md)\n",
-            comm_.size(), b.dims[1], b.dims[2], b.owned_n[0], b.owned_n[1], b.owned_n[2],
-            parallel::kColourGradientHalo);
+            "the stability check every {} steps combines the blocks' scans, the root gathers the state at each "
+            "output and checkpoint (docs/scaling.md)\n",
+            comm_.size(), b.dims[1], b.dims[2], b.owned_n[0], b.owned_n[1], b.owned_n[2], parallel::kColourGradientHalo,
+            kCheckEvery);
       }
       fmt::print(
           "stability limits (checked every {} steps): the run stops past Mach {} (|u| against the sound speed of the "
@@ -260,36 +328,17 @@ class ColourGradientRun : public run::RunLoop<ColourGradientRun<T>> {
     synced_ = step_;
   }
 
-  ColourScan scan() const {
-    const Grid& g = s_.grid();
-    ColourScan r;
-    const colour::DensityRatio& d = s_.density();
-    for (int z = 0; z < g.nz; ++z)
-      for (int y = 0; y < g.ny; ++y)
-        for (int x = 0; x < g.nx; ++x) {
-          const index_t n = g.index(x, y, z);
-          if (s_.flags().is_wall(n)) continue;
-          const ColourCell c = s_.cell(x, y, z);
-          const double u2 = c.ux * c.ux + c.uy * c.uy + c.uz * c.uz;
-          if (!std::isfinite(c.rho_r) || !std::isfinite(c.rho_b) || !std::isfinite(u2)) {
-            if (r.finite) r.finite = false, r.bad = n;
-            continue;
-          }
-          const double e = std::abs(3 * d.pressure(c.rho_r, c.rho_b) - 1);
-          if (e > r.excursion) r.excursion = e, r.excursion_at = n;
-          const double cs2 = d.phi(c.rho_r, c.rho_b) > 0 ? d.cs2_r : d.cs2_b;
-          const double mach = std::sqrt(u2 / cs2);
-          if (mach > r.mach) r.mach = mach, r.fastest = n;
-        }
-    return r;
-  }
-
   /// Stability and each phase's mass: returns 3 (after the diagnostic snapshot and summary) or 0.
   int check(long step) {
-    sync();
-    masses_ = s_.masses();
+    ColourScan sc;
+    if (d_ && synced_ != step_) {  // on ranks: the scans of the blocks, no gather
+      run::send_command(comm_, {run::RankOp::kCheck});
+      sc = colour_rank_check(*d_, masses_);
+    } else {
+      masses_ = s_.masses();
+      sc = colour_scan(s_, [](int, int, int) { return true; });
+    }
     for (int k = 0; k < 2; ++k) drift_[k] = masses_[k] / m0_[k] - 1;
-    const ColourScan sc = scan();
     if (sc.finite)
       mach_max_ = std::max(mach_max_, sc.mach), last_mach_ = sc.mach,
       excursion_max_ = std::max(excursion_max_, sc.excursion), last_excursion_ = sc.excursion;
@@ -314,6 +363,7 @@ class ColourGradientRun : public run::RunLoop<ColourGradientRun<T>> {
           drift_[0], drift_[1], sc_.mass_drift_max);
     }
     if (why.empty()) return 0;
+    sync();  // on ranks: the cell named below and the diagnostic snapshot from the whole box
     std::string place;
     if (where >= 0) {
       const auto [x, y, z] = s_.grid().coords(where);
