@@ -436,17 +436,13 @@ class ColourGradientRun : public run::RunLoop<ColourGradientRun<T>> {
   void write_snapshot(long step, const std::string& name, bool series) {
     sync();
     if (d_ && series) {  // on ranks: a piece per rank and a .pvti (run/ranks.hpp)
-      const std::string stem = name.substr(0, name.rfind('.'));
-      run::RankCommand m{run::RankOp::kSnapshot};
-      if (stem.size() >= sizeof m.name) throw Error("snapshot name too long: " + stem);
-      std::copy(stem.begin(), stem.end(), m.name);
-      run::send_command(comm_, m);
       const parallel::Block& b = d_->block();
-      const std::string error = run::write_rank_pieces(
-          comm_, b, run::snapshot_geometry(sc_), colour_snapshot_arrays(d_->solver(), local_, sc_, b.halo, b.owned_n),
-          opt_.out / "vtk", stem);
-      if (!error.empty()) throw WriteError(error);
-      this->add_to_series(step, stem + ".pvti");
+      this->add_to_series(step, run::root_snapshot(comm_, name, [&](const std::string& stem) {
+                            return run::write_rank_pieces(
+                                comm_, b, run::snapshot_geometry(sc_),
+                                colour_snapshot_arrays(d_->solver(), local_, sc_, b.halo, b.owned_n), opt_.out / "vtk",
+                                stem);
+                          }));
       return;
     }
     const Grid& g = s_.grid();

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "lbm/io/atomic_file.hpp"
 #include "lbm/parallel/checkpoint.hpp"
 #include "lbm/parallel/communicator.hpp"
 #include "lbm/parallel/distributed.hpp"
@@ -201,6 +202,21 @@ inline std::string write_rank_pieces(const parallel::Communicator& comm, const p
     return e.what();
   }
   return {};
+}
+
+/// The root's snapshot `name` on ranks: commands the followers to write their pieces, then
+/// `pieces(stem)` writes its own and the .pvti (write_rank_pieces: the first rank's error, or
+/// empty); throws WriteError for an error. Returns the .pvti's name, for the .pvd series.
+template <class Pieces>
+std::string root_snapshot(const parallel::Communicator& comm, const std::string& name, Pieces pieces) {
+  const std::string stem = name.substr(0, name.rfind('.'));
+  RankCommand m{RankOp::kSnapshot};
+  if (stem.size() >= sizeof m.name) throw Error("snapshot name too long: " + stem);
+  std::copy(stem.begin(), stem.end(), m.name);
+  send_command(comm, m);
+  const std::string error = pieces(stem);
+  if (!error.empty()) throw WriteError(error);
+  return stem + ".pvti";
 }
 
 /// The free-surface snapshot every rank takes on kSnapshot (write_rank_pieces).

@@ -384,15 +384,10 @@ class SceneRun : public run::RunLoop<SceneRun<T, Rheology>> {
 
   void write_snapshot(long step, const std::string& name, bool series) {
     if (d_ && series) {  // on ranks: a piece per rank and a .pvti (run/ranks.hpp)
-      const std::string stem = name.substr(0, name.rfind('.'));
-      run::RankCommand m{run::RankOp::kSnapshot};
-      if (stem.size() >= sizeof m.name) throw Error("snapshot name too long: " + stem);
-      std::copy(stem.begin(), stem.end(), m.name);
-      run::send_command(comm_, m);
-      const std::string error =
-          run::rank_snapshot(*d_, sc_, local_shear_.data(), local_pressure_.data(), opt_.out / "vtk", stem);
-      if (!error.empty()) throw WriteError(error);
-      this->add_to_series(step, stem + ".pvti");
+      this->add_to_series(step, run::root_snapshot(comm_, name, [&](const std::string& stem) {
+                            return run::rank_snapshot(*d_, sc_, local_shear_.data(), local_pressure_.data(),
+                                                      opt_.out / "vtk", stem);
+                          }));
       return;
     }
     const Grid& g = s_.grid();
