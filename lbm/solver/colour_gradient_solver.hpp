@@ -282,7 +282,6 @@ class ColourGradientSolver {
   void state_loaded(long) {}
   /// Sets the grain clip counts (a run on ranks: their sums over the ranks, run/colour_gradient_run.cpp).
   void set_grain_clips(const GrainClips& c) { grain_clips_ = c; }
-  const ColourGradientSetup& setup() const { return setup_; }
 
   /// Largest |u| of the last collision over the fluid cells.
   double max_speed() const {
@@ -354,11 +353,8 @@ class ColourGradientSolver {
     }
   }
 
-  /// The mean over the cells of pure B (phi < -0.99) of p - rho_B0 g.(x - x_c), in a fixed order (the
-  /// result does not depend on the number of threads); unchanged when there is no such cell.
   /// g.(x - x_c) at cell (x, y, z): the hydrostatic pressure of a fluid of density rho below x_c
-  /// is rho times this.
-  /// (Global coordinates, so a rank's box sees the serial potential.)
+  /// is rho times this. At global coordinates, so a rank's box sees the serial potential.
   double potential(int x, int y, int z) const {
     const Vec3& c = setup_.grains->centre;
     const Vec3 p = setup_.placement.global(x, y, z);
@@ -366,6 +362,9 @@ class ColourGradientSolver {
     return g[0] * (p.x() - c.x()) + g[1] * (p.y() - c.y()) + g[2] * (p.z() - c.z());
   }
 
+  /// The mean over the owned cells of pure B (phi < -0.99) of p - rho_B0 g.(x - x_c), an exact
+  /// sum (the result depends neither on the number of threads nor on the split over ranks);
+  /// unchanged when there is no such cell.
   void liquid_level() {
     const Grid& g = grid();
     ExactSum sum;

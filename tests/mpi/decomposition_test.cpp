@@ -50,12 +50,7 @@ Arrays gathered_state(Distributed<S>& d) {
   d.solver().clear_scratch();
   d.solver().visit_state([&](const char* name, auto* p, std::size_t n) {
     a.names.emplace_back(name);
-    if (n != std::size_t(d.block().local().size())) {  // a value of the whole state: the root's
-      const auto* b = reinterpret_cast<const char*>(p);
-      a.bytes.emplace_back(b, b + n * sizeof(*p));
-      return;
-    }
-    const auto global = gather_owned(d.block(), d.comm(), p);
+    const auto global = gather_array(d, p, n);  // a value of the whole state: the rank's own
     const auto* b = reinterpret_cast<const char*>(global.data());
     a.bytes.emplace_back(b, b + global.size() * sizeof(global[0]));
   });
