@@ -40,6 +40,13 @@ struct Block {
     const auto o = origin();
     return {Grid::wrap(x + o[0], global.nx), Grid::wrap(y + o[1], global.ny), Grid::wrap(z + o[2], global.nz)};
   }
+  /// The global index of local cell index n (-1 stays -1: no cell).
+  index_t global_index(index_t n) const {
+    if (n < 0) return -1;
+    const auto [x, y, z] = local().coords(n);
+    const auto [gx, gy, gz] = global_cell(x, y, z);
+    return global.index(gx, gy, gz);
+  }
   bool cut(int axis) const { return dims[std::size_t(axis)] > 1; }
   bool whole() const { return dims[0] * dims[1] * dims[2] == 1; }
   /// True if local cell (x, y, z) is owned by this rank.

@@ -149,15 +149,8 @@ template <Real T>
 ColourScan colour_rank_check(parallel::Distributed<ColourGradientSolver<T>>& d, std::array<double, 2>& masses) {
   const auto& comm = d.comm();
   const parallel::Block& b = d.block();
-  const Grid g = b.local();
   ColourScan r = colour_scan(d.solver(), [&](int x, int y, int z) { return b.owns(x, y, z); });
-  auto global_index = [&](index_t n) -> index_t {
-    if (n < 0) return -1;
-    const auto [x, y, z] = g.coords(n);
-    const auto [gx, gy, gz] = b.global_cell(x, y, z);
-    return b.global.index(gx, gy, gz);
-  };
-  r.bad = global_index(r.bad), r.fastest = global_index(r.fastest), r.excursion_at = global_index(r.excursion_at);
+  r.bad = b.global_index(r.bad), r.fastest = b.global_index(r.fastest), r.excursion_at = b.global_index(r.excursion_at);
   masses = d.masses();
   const std::vector<char> all = comm.gather(&r, sizeof r);
   if (!comm.root()) return r;
@@ -307,14 +300,14 @@ class ColourGradientRun : public run::RunLoop<ColourGradientRun<T>> {
   /// grains' shear rate and pressure and every cell's viscosity.
   void advance(bool last_of_chunk) {
     if (d_) {
-      const double speed = sc_.spin_up_steps > 0 ? std::min(1.0, double(step_) / sc_.spin_up_steps) : 1.0;
+      const double speed = run::wall_speed(sc_, step_);
       const run::RankCommand m{run::RankOp::kStep, last_of_chunk, 0, speed};
       run::send_command(comm_, m);
       colour_rank_step(*d_, m, local_);
       s_.set_wall_speed(speed);
       return;
     }
-    if (sc_.spin_up_steps > 0) s_.set_wall_speed(std::min(1.0, double(step_) / sc_.spin_up_steps));
+    s_.set_wall_speed(run::wall_speed(sc_, step_));
     if (last_of_chunk) s_.set_outputs(f_.outputs());
     s_.step();
     if (last_of_chunk) s_.set_outputs({});

@@ -132,18 +132,12 @@ LiquidScan rank_check(D& d, double& mass) {
   const auto& comm = d.comm();
   const parallel::Block& b = d.block();
   const Grid g = b.local();
-  auto global_index = [&](index_t n) -> index_t {
-    if (n < 0) return -1;
-    const auto [x, y, z] = g.coords(n);
-    const auto [gx, gy, gz] = b.global_cell(x, y, z);
-    return b.global.index(gx, gy, gz);
-  };
   LiquidScan r = scan_liquid(d.solver(), [&](index_t n) {
     const auto [x, y, z] = g.coords(n);
     return b.owns(x, y, z);
   });
-  r.bad = global_index(r.bad), r.u_at = global_index(r.u_at);
-  r.rho_min_at = global_index(r.rho_min_at), r.rho_max_at = global_index(r.rho_max_at);
+  r.bad = b.global_index(r.bad), r.u_at = b.global_index(r.u_at);
+  r.rho_min_at = b.global_index(r.rho_min_at), r.rho_max_at = b.global_index(r.rho_max_at);
   mass = d.total_mass();
   const std::vector<char> all = comm.gather(&r, sizeof r);
   if (!comm.root()) return r;

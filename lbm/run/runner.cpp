@@ -210,14 +210,14 @@ class SceneRun : public run::RunLoop<SceneRun<T, Rheology>> {
   /// shear rate and pressure fields.
   void advance(bool last_of_chunk) {
     if (d_) {
-      const double speed = sc_.spin_up_steps > 0 ? std::min(1.0, double(step_) / sc_.spin_up_steps) : 1.0;
+      const double speed = run::wall_speed(sc_, step_);
       const run::RankCommand m{run::RankOp::kStep, last_of_chunk, 0, speed};
       run::send_command(comm_, m);
       run::rank_step(*d_, m, local_shear_.data(), local_pressure_.data(), rank_counts_);
       s_.set_wall_speed(speed);
       return;
     }
-    if (sc_.spin_up_steps > 0) s_.set_wall_speed(std::min(1.0, double(step_) / sc_.spin_up_steps));
+    s_.set_wall_speed(run::wall_speed(sc_, step_));
     if (last_of_chunk) set_field_outputs(true);
     s_.step();
     if (last_of_chunk) set_field_outputs(false);
