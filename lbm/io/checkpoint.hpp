@@ -2,8 +2,17 @@
 /// attributes (numbers and strings) in one file, written to a temporary name and renamed, so a
 /// crash leaves the previous checkpoint intact. What goes in is the solver's and the run's
 /// business (solver/free_surface_solver.hpp, run/runner.cpp); this module only stores and checks.
+///
+/// A checkpoint split over ranks (parallel/checkpoint.hpp) is a manifest and one piece file per
+/// rank: each piece holds its rank's block of every per-cell array, and the manifest holds the
+/// whole state's values and, for every per-cell array, an HDF5 virtual dataset of the whole box
+/// that reads its blocks from the pieces. Any HDF5 reader (read_checkpoint, h5py) sees the
+/// manifest as a checkpoint of the whole box; read_checkpoint first checks that every piece is
+/// there and belongs to it (HDF5 itself reads a missing piece as zeros, silently). A reader that
+/// needs only a box of cells (a rank's block and halo at a restart) reads only those (BoxRead).
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <map>
@@ -54,7 +63,45 @@ const std::vector<V>& array_of(const Checkpoint& c, const std::string& name) {
 /// Writes `path` atomically (path + ".tmp", then rename); throws lbm::Error naming the file.
 void write_checkpoint(const std::string& path, const Checkpoint& c);
 
-/// Reads a checkpoint; throws lbm::Error for an unreadable or foreign file.
-Checkpoint read_checkpoint(const std::string& path);
+/// A box of cells of a grid of `dims` cells (x fastest): first cell `lo`, `n` cells per axis,
+/// each axis wrapped periodically (a rank's halo reaches across the box's periodic edges).
+struct CellBox {
+  std::array<int, 3> lo{}, n{};
+};
+
+/// One piece of a checkpoint split over ranks: its file, relative to the manifest's directory,
+/// and the block of cells it holds (owned cells, x whole; its arrays in x-fastest order).
+struct Piece {
+  std::string file;
+  CellBox box;
+};
+
+/// The type of a per-cell array of a manifest.
+enum class ArrayType { kF64, kF32, kU8 };
+struct CellArrayName {
+  std::string name;
+  ArrayType type;
+};
+
+/// Writes the manifest `path` atomically: `c` as write_checkpoint writes it (the whole state's
+/// values: numbers, strings, arrays that are not per cell), the attribute "pieces" (their files)
+/// and, for each of `cell_arrays`, a virtual dataset of the `dims` box made of the `pieces`'
+/// datasets of that name. `c.strings` must hold "stamp", which every piece holds too (a piece of
+/// another checkpoint is refused at reading). The pieces must tile the box.
+void write_manifest(const std::string& path, const Checkpoint& c, std::array<int, 3> dims,
+                    const std::vector<Piece>& pieces, const std::vector<CellArrayName>& cell_arrays);
+
+/// What to read of a checkpoint's per-cell arrays: only the cells of `box` of the `dims` grid.
+/// An array with dims' product of values is read as the box's cells (x fastest, wrapped), any
+/// other array whole. x must be whole (the decomposition never cuts it).
+struct BoxRead {
+  std::array<int, 3> dims{};
+  CellBox box;
+};
+
+/// Reads a checkpoint (a single file or a manifest: its pieces are checked first), every array
+/// whole or, with `box`, the per-cell arrays' cells of the box; throws lbm::Error for an
+/// unreadable or foreign file, or a manifest whose pieces are missing or of another checkpoint.
+Checkpoint read_checkpoint(const std::string& path, const BoxRead* box = nullptr);
 
 }  // namespace lbm::io

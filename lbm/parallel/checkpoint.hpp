@@ -1,16 +1,22 @@
-/// \brief Checkpoints of a run on ranks, readable on any number of ranks.
+/// \brief Checkpoints of a run on ranks: a piece file per rank and a manifest, readable on any
+/// number of ranks.
 ///
-/// The owned blocks of every state array are gathered on the root into the global arrays, in the
-/// layout a serial run writes (io/checkpoint.hpp, the same names), so one file serves a restart
-/// on 1, 2 or 4 ranks or any other split: every rank reads the file and takes its box (owned
-/// cells and halo) out of each array. The root holds one global array at a time besides the
-/// file's contents; at the sizes of docs/scaling.md's model (30 million cells) that is 0.24 GB
-/// an array, 4.6 GB the file's populations, on one node: past that, per-rank files or parallel
-/// HDF5 would be needed (not built).
+/// Each rank writes its owned block of every per-cell state array to its own piece,
+/// `step_N.ranks/rank_K.h5` beside the manifest `step_N.h5`; nothing is gathered. The root then
+/// writes the manifest: the run's and the whole state's values (numbers, strings, arrays that
+/// are not per cell) and, for each per-cell array, a virtual dataset of the whole box made of the
+/// pieces (io/checkpoint.hpp). The manifest reads as the serial checkpoint of the same state
+/// (the same names and global arrays: a serial restart reads it, and so does h5py). At a restart
+/// on any number of ranks each rank reads only its box (owned cells and halo) of each array, of a
+/// manifest or of a serial file alike. (gather_state is the gather of outputs, not of
+/// checkpoints: the root's whole-box copy that the serial code measures, run/ranks.hpp.)
 #pragma once
 
 #include <algorithm>
+#include <chrono>
+#include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <map>
 #include <string>
 #include <type_traits>
@@ -30,35 +36,98 @@ std::vector<std::remove_cv_t<E>> gather_array(Distributed<Solver>& d, E* p, std:
   return gather_owned(d.block(), d.comm(), p);
 }
 
-/// Writes the distributed state (and `numbers`) to `path` from the root; collective.
+/// The directory of the pieces of the manifest `path` (step_N.h5: step_N.ranks).
+inline std::filesystem::path pieces_directory(const std::filesystem::path& path) {
+  std::filesystem::path p = path;
+  return p.replace_extension(".ranks");
+}
+
+/// Rank r's piece file, relative to the manifest's directory.
+inline std::string piece_file(const std::filesystem::path& manifest, int r) {
+  char name[32];
+  std::snprintf(name, sizeof name, "rank_%04d.h5", r);
+  return (pieces_directory(manifest.filename()) / name).string();
+}
+
+/// Writes the checkpoint `path` of the distributed state: the pieces, then, once every piece is
+/// written, the manifest with `meta` (the run's numbers, strings and arrays; "step" is copied
+/// into the pieces); collective. Returns the first rank's error on every rank (empty: written).
+/// The root first empties the pieces' directory of an earlier checkpoint of the same name.
 template <class Solver>
-void write_checkpoint(const std::string& path, Distributed<Solver>& d, const std::map<std::string, double>& numbers) {
-  io::Checkpoint c;
-  c.numbers = numbers;
-  d.solver().clear_scratch();
-  d.solver().visit_state([&](const char* name, auto* p, std::size_t n) {
-    using V = std::remove_cv_t<std::remove_pointer_t<decltype(p)>>;
-    auto global = gather_array(d, p, n);
-    if (!d.comm().root()) return;
-    if constexpr (std::is_same_v<V, double>)
-      c.f64[name] = std::move(global);
-    else if constexpr (std::is_same_v<V, float>)
-      c.f32[name] = std::move(global);
-    else
-      c.u8[name] = std::vector<std::uint8_t>(global.begin(), global.end());
-  });
-  // An error on the root (a full disk) must reach every rank, or they would wait for ever.
+std::string write_checkpoint(const std::string& path, Distributed<Solver>& d, const io::Checkpoint& meta) {
+  namespace fs = std::filesystem;
+  const Communicator& comm = d.comm();
+  const Block& b = d.block();
+  // The stamp ties the pieces to this manifest (a piece left from another checkpoint of the same
+  // name is refused at reading); the root's clock, sent to every rank with the go-ahead.
+  char stamp[64] = {};
   std::string error;
-  if (d.comm().root()) try {
-      io::write_checkpoint(path, c);
+  if (comm.root()) {
+    const auto it = meta.numbers.find("step");
+    std::snprintf(stamp, sizeof stamp, "step %.0f, %lld", it == meta.numbers.end() ? -1.0 : it->second,
+                  static_cast<long long>(std::chrono::system_clock::now().time_since_epoch().count()));
+    std::error_code ec;
+    fs::remove_all(pieces_directory(path), ec);
+    fs::create_directories(pieces_directory(path), ec);
+    if (ec) error = "cannot create " + pieces_directory(path).string() + ": " + ec.message();
+  }
+  std::int64_t failed = !error.empty();
+  comm.broadcast(&failed, sizeof failed);
+  comm.broadcast(stamp, sizeof stamp);
+  std::vector<io::CellArrayName> cells;
+  io::Checkpoint piece, whole = meta;
+  if (!failed) {
+    piece.strings["stamp"] = stamp;
+    if (meta.numbers.count("step")) piece.numbers["step"] = meta.numbers.at("step");
+    d.solver().clear_scratch();
+    d.solver().visit_state([&](const char* name, auto* p, std::size_t n) {
+      using V = std::remove_cv_t<std::remove_pointer_t<decltype(p)>>;
+      constexpr io::ArrayType type = std::is_same_v<V, double>  ? io::ArrayType::kF64
+                                     : std::is_same_v<V, float> ? io::ArrayType::kF32
+                                                                : io::ArrayType::kU8;
+      const bool per_cell = n == std::size_t(b.local().size());
+      std::vector<V> values = per_cell ? owned_values(b, p) : std::vector<V>(p, p + n);
+      io::Checkpoint& into = per_cell ? piece : whole;  // a value of the whole state: the manifest
+      if (per_cell) cells.push_back({name, type});
+      if constexpr (std::is_same_v<V, double>)
+        into.f64[name] = std::move(values);
+      else if constexpr (std::is_same_v<V, float>)
+        into.f32[name] = std::move(values);
+      else
+        into.u8[name] = std::vector<std::uint8_t>(values.begin(), values.end());
+    });
+    try {
+      io::write_checkpoint((fs::path(path).parent_path() / piece_file(path, comm.rank())).string(), piece);
     } catch (const std::exception& e) {
       error = e.what();
+      if (error.empty()) error = "rank " + std::to_string(comm.rank()) + " could not write its checkpoint piece";
     }
+  }
+  // The first rank's error, else the manifest's.
+  std::vector<std::size_t> sizes;
+  const std::vector<char> all = comm.gather(error.data(), error.size(), &sizes);
+  if (comm.root()) {
+    std::size_t at = 0;
+    error.clear();
+    for (std::size_t r = 0; r < sizes.size() && error.empty(); at += sizes[r], ++r)
+      if (sizes[r]) error.assign(all.data() + at, sizes[r]);
+    if (error.empty()) try {
+        whole.strings["stamp"] = stamp;
+        std::vector<io::Piece> pieces;
+        for (int r = 0; r < comm.size(); ++r) {
+          const Block rb = make_block(b.global, b.dims, r, b.width, b.cuts);
+          pieces.push_back({piece_file(path, r), {rb.owned_lo, rb.owned_n}});
+        }
+        io::write_manifest(path, whole, {b.global.nx, b.global.ny, b.global.nz}, pieces, cells);
+      } catch (const std::exception& e) {
+        error = e.what();
+      }
+  }
   std::int64_t n = std::int64_t(error.size());
-  d.comm().broadcast(&n, sizeof n);
+  comm.broadcast(&n, sizeof n);
   error.resize(std::size_t(n));
-  d.comm().broadcast(error.data(), error.size());
-  if (!error.empty()) throw Error(error);
+  comm.broadcast(error.data(), error.size());
+  return error;
 }
 
 /// The whole box's state assembled on the root: every state array of `whole` (a solver of the
@@ -82,30 +151,27 @@ void gather_state(Distributed<Solver>& d, Solver* whole) {
   });
 }
 
-/// Loads this rank's box of every state array from a checkpoint of the whole box (written on any
-/// number of ranks, or by a serial run) and its step counter ("step"); returns the file's
-/// contents (its numbers). The solver must have been initialised from the same case first (the
-/// walls' reference densities come from the initial state, as in the serial restart).
+/// Loads this rank's box of every state array from a checkpoint of the whole box (a manifest
+/// written on any number of ranks, or a serial run's file), reading only the box's cells, and its
+/// step counter ("step"); returns the file's contents (its numbers; its per-cell arrays are the
+/// box's). The solver must have been initialised from the same case first (the walls'
+/// reference densities come from the initial state, as in the serial restart).
 template <class Solver>
 io::Checkpoint read_checkpoint(const std::string& path, Distributed<Solver>& d) {
-  io::Checkpoint c = io::read_checkpoint(path);
   const Block& b = d.block();
+  const Grid local = b.local();
+  const io::BoxRead box{{b.global.nx, b.global.ny, b.global.nz}, {b.origin(), {local.nx, local.ny, local.nz}}};
+  io::Checkpoint c = io::read_checkpoint(path, &box);
   d.solver().visit_state([&](const char* name, auto* p, std::size_t n) {
     using V = std::remove_cv_t<std::remove_pointer_t<decltype(p)>>;
-    auto take = [&](const auto& global) {
-      if (n != std::size_t(b.local().size())) {  // a value of the whole state
-        if (global.size() != n)
-          throw Error(path + ": array " + name + " has " + std::to_string(global.size()) + " values, not " +
-                      std::to_string(n));
-        std::copy(global.begin(), global.end(), p);
-        return;
-      }
-      if (global.size() != std::size_t(b.global.size()))
-        throw Error(path + ": array " + name + " has " + std::to_string(global.size()) + " values, the case's box " +
-                    std::to_string(b.global.size()));
-      copy_box(b, global.data(), p);
-    };
-    take(io::array_of<V>(c, name));
+    const auto& values = io::array_of<V>(c, name);
+    if (values.size() != n) {
+      const bool per_cell = n == std::size_t(local.size());
+      throw Error(
+          path + ": array " + name + " has " + std::to_string(values.size()) + " values, not " +
+          (per_cell ? "one per cell of the case's box, " + std::to_string(b.global.size()) : std::to_string(n)));
+    }
+    std::copy(values.begin(), values.end(), p);
   });
   d.solver().state_loaded(long(c.number("step")));
   return c;

@@ -161,14 +161,21 @@ class HaloExchange {
   long exchanges_ = 0;
 };
 
+/// This rank's owned block of a local array, x fastest (a checkpoint piece, a gather's part).
+template <class E>
+std::vector<std::remove_cv_t<E>> owned_values(const Block& b, const E* local) {
+  std::vector<std::remove_cv_t<E>> mine;
+  mine.reserve(std::size_t(b.owned_n[0]) * std::size_t(b.owned_n[1]) * std::size_t(b.owned_n[2]));
+  for_each_owned_run(
+      b, [&](index_t first, index_t, index_t cells) { mine.insert(mine.end(), local + first, local + first + cells); });
+  return mine;
+}
+
 /// The owned cells of one state array of every rank, assembled on the root as the global array
 /// (returned there; empty elsewhere). `local` is this rank's array over its box.
 template <class E>
 std::vector<E> gather_owned(const Block& b, const Communicator& comm, const E* local) {
-  std::vector<E> mine;
-  mine.reserve(std::size_t(b.owned_n[0]) * std::size_t(b.owned_n[1]) * std::size_t(b.owned_n[2]));
-  for_each_owned_run(
-      b, [&](index_t first, index_t, index_t cells) { mine.insert(mine.end(), local + first, local + first + cells); });
+  const std::vector<E> mine = owned_values(b, local);
   const std::vector<char> all = comm.gather(mine.data(), mine.size() * sizeof(E));
   std::vector<E> global;
   if (!comm.root()) return global;

@@ -164,10 +164,26 @@ TEST(Decomposition, CheckpointWrittenOnTwoRanks) {
   Distributed<Solver<double>> d(sc.setup, b, comm, TRT{}, sc.mu_i_params);
   d.initialise(sc.initial);
   for (long k = 0; k < kCheckpointStep; ++k) d.solver().set_wall_speed(wall_speed(sc, k)), d.step();
-  write_checkpoint(checkpoint_path(), d, {{"step", double(kCheckpointStep)}, {"ranks", 2.0}});
+  io::Checkpoint meta;
+  meta.numbers = {{"step", double(kCheckpointStep)}, {"ranks", 2.0}};
+  EXPECT_EQ(write_checkpoint(checkpoint_path(), d, meta), "");
+  // Each rank wrote its piece; the manifest, read whole as a serial checkpoint, holds the same
+  // arrays as the gather of the ranks' blocks.
+  EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(checkpoint_path()).parent_path() /
+                                      piece_file(checkpoint_path(), comm.rank())));
+  const Arrays gathered = gathered_state(d);
+  Arrays read;
   if (comm.root()) {
-    EXPECT_TRUE(std::filesystem::exists(checkpoint_path()));
+    const io::Checkpoint c = io::read_checkpoint(checkpoint_path());
+    d.solver().visit_state([&](const char* name, auto* p, std::size_t) {
+      using V = std::remove_cv_t<std::remove_pointer_t<decltype(p)>>;
+      const auto& v = io::array_of<V>(c, name);
+      read.names.emplace_back(name);
+      const auto* b = reinterpret_cast<const char*>(v.data());
+      read.bytes.emplace_back(b, b + v.size() * sizeof(V));
+    });
   }
+  EXPECT_EQ(differences(gathered, read), "");  // collective
 }
 
 TEST(Decomposition, RestartFromTwoRanksIsBitIdentical) {
