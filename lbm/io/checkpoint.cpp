@@ -248,6 +248,17 @@ void write_checkpoint(const std::string& path, const Checkpoint& c) {
   write_file_atomic(path, std::string_view(image.data(), image.size()));
 }
 
+std::filesystem::path pieces_directory(const std::filesystem::path& manifest) {
+  std::filesystem::path p = manifest;
+  return p.replace_extension(".ranks");
+}
+
+std::string piece_file(const std::filesystem::path& manifest, int r) {
+  char name[32];
+  std::snprintf(name, sizeof name, "rank_%04d.h5", r);
+  return (pieces_directory(manifest.filename()) / name).string();
+}
+
 void write_manifest(const std::string& path, const Checkpoint& c, std::array<int, 3> dims,
                     const std::vector<Piece>& pieces, const std::vector<CellArrayName>& cell_arrays) {
   if (!c.strings.count("stamp")) throw Error("checkpoint manifest " + path + ": no stamp");

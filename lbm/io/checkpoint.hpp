@@ -15,6 +15,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <filesystem>
 #include <map>
 #include <string>
 #include <type_traits>
@@ -75,6 +76,12 @@ struct Piece {
   std::string file;
   CellBox box;
 };
+
+/// The directory of the pieces of the manifest `path` (checkpoint/step_N.h5: checkpoint/step_N.ranks).
+std::filesystem::path pieces_directory(const std::filesystem::path& manifest);
+/// Rank r's piece of the manifest `path`, relative to the manifest's directory
+/// (step_N.ranks/rank_000r.h5).
+std::string piece_file(const std::filesystem::path& manifest, int r);
 
 /// The type of a per-cell array of a manifest.
 enum class ArrayType { kF64, kF32, kU8 };

@@ -36,19 +36,6 @@ std::vector<std::remove_cv_t<E>> gather_array(Distributed<Solver>& d, E* p, std:
   return gather_owned(d.block(), d.comm(), p);
 }
 
-/// The directory of the pieces of the manifest `path` (step_N.h5: step_N.ranks).
-inline std::filesystem::path pieces_directory(const std::filesystem::path& path) {
-  std::filesystem::path p = path;
-  return p.replace_extension(".ranks");
-}
-
-/// Rank r's piece file, relative to the manifest's directory.
-inline std::string piece_file(const std::filesystem::path& manifest, int r) {
-  char name[32];
-  std::snprintf(name, sizeof name, "rank_%04d.h5", r);
-  return (pieces_directory(manifest.filename()) / name).string();
-}
-
 /// Writes the checkpoint `path` of the distributed state: the pieces, then, once every piece is
 /// written, the manifest with `meta` (the run's numbers, strings and arrays; "step" is copied
 /// into the pieces); collective. Returns the first rank's error on every rank (empty: written).
@@ -67,9 +54,9 @@ std::string write_checkpoint(const std::string& path, Distributed<Solver>& d, co
     std::snprintf(stamp, sizeof stamp, "step %.0f, %lld", it == meta.numbers.end() ? -1.0 : it->second,
                   static_cast<long long>(std::chrono::system_clock::now().time_since_epoch().count()));
     std::error_code ec;
-    fs::remove_all(pieces_directory(path), ec);
-    fs::create_directories(pieces_directory(path), ec);
-    if (ec) error = "cannot create " + pieces_directory(path).string() + ": " + ec.message();
+    fs::remove_all(io::pieces_directory(path), ec);
+    fs::create_directories(io::pieces_directory(path), ec);
+    if (ec) error = "cannot create " + io::pieces_directory(path).string() + ": " + ec.message();
   }
   std::int64_t failed = !error.empty();
   comm.broadcast(&failed, sizeof failed);
@@ -97,37 +84,26 @@ std::string write_checkpoint(const std::string& path, Distributed<Solver>& d, co
         into.u8[name] = std::vector<std::uint8_t>(values.begin(), values.end());
     });
     try {
-      io::write_checkpoint((fs::path(path).parent_path() / piece_file(path, comm.rank())).string(), piece);
+      io::write_checkpoint((fs::path(path).parent_path() / io::piece_file(path, comm.rank())).string(), piece);
     } catch (const std::exception& e) {
       error = e.what();
       if (error.empty()) error = "rank " + std::to_string(comm.rank()) + " could not write its checkpoint piece";
     }
   }
   // The first rank's error, else the manifest's.
-  std::vector<std::size_t> sizes;
-  const std::vector<char> all = comm.gather(error.data(), error.size(), &sizes);
-  if (comm.root()) {
-    std::size_t at = 0;
-    error.clear();
-    for (std::size_t r = 0; r < sizes.size() && error.empty(); at += sizes[r], ++r)
-      if (sizes[r]) error.assign(all.data() + at, sizes[r]);
-    if (error.empty()) try {
-        whole.strings["stamp"] = stamp;
-        std::vector<io::Piece> pieces;
-        for (int r = 0; r < comm.size(); ++r) {
-          const Block rb = make_block(b.global, b.dims, r, b.width, b.cuts);
-          pieces.push_back({piece_file(path, r), {rb.owned_lo, rb.owned_n}});
-        }
-        io::write_manifest(path, whole, {b.global.nx, b.global.ny, b.global.nz}, pieces, cells);
-      } catch (const std::exception& e) {
-        error = e.what();
+  error = first_error(comm, error);
+  if (error.empty() && comm.root()) try {
+      whole.strings["stamp"] = stamp;
+      std::vector<io::Piece> pieces;
+      for (int r = 0; r < comm.size(); ++r) {
+        const Block rb = make_block(b.global, b.dims, r, b.width, b.cuts);
+        pieces.push_back({io::piece_file(path, r), {rb.owned_lo, rb.owned_n}});
       }
-  }
-  std::int64_t n = std::int64_t(error.size());
-  comm.broadcast(&n, sizeof n);
-  error.resize(std::size_t(n));
-  comm.broadcast(error.data(), error.size());
-  return error;
+      io::write_manifest(path, whole, {b.global.nx, b.global.ny, b.global.nz}, pieces, cells);
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+  return first_error(comm, comm.root() ? error : std::string());
 }
 
 /// The whole box's state assembled on the root: every state array of `whole` (a solver of the

@@ -10,6 +10,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "lbm/core/exact_sum.hpp"
@@ -50,6 +51,23 @@ class Communicator {
   bool mpi_ = false;
   mutable std::size_t sent_ = 0;
 };
+
+/// The first error of the ranks, in rank order, on every rank (empty: no rank had one); `mine`
+/// is this rank's (empty: none); collective. An error on one rank must stop them all, with its
+/// reason, rather than leave the others waiting.
+inline std::string first_error(const Communicator& comm, const std::string& mine) {
+  std::vector<std::size_t> sizes;
+  const std::vector<char> all = comm.gather(mine.data(), mine.size(), &sizes);
+  std::string error;
+  std::size_t at = 0;
+  for (std::size_t r = 0; r < sizes.size() && error.empty(); at += sizes[r], ++r)
+    if (sizes[r]) error.assign(all.data() + at, sizes[r]);
+  std::int64_t n = std::int64_t(error.size());
+  comm.broadcast(&n, sizeof n);
+  error.resize(std::size_t(n));
+  comm.broadcast(error.data(), error.size());
+  return error;
+}
 
 /// MPI for the lifetime of main(): initialised if the process was started by an MPI launcher,
 /// finalised at the end. world() is the run's communicator (one rank without a launcher).

@@ -57,9 +57,9 @@ struct ColourScan {
 // On MPI ranks (docs/scaling.md) the colour-gradient run follows the free surface's scheme
 // (run/ranks.hpp): every rank steps its block (parallel::Distributed, kColourGradientHalo layers),
 // the root broadcasts each command, the stability check combines the ranks' scans
-// (colour_rank_check), and at each output and checkpoint the blocks are gathered into the root's
-// whole-box solver, which the serial code measures and checkpoints. Each rank writes its piece of
-// a snapshot.
+// (colour_rank_check), and at each output the blocks are gathered into the root's whole-box
+// solver, which the serial code measures. Each rank writes its piece of a snapshot and of a
+// checkpoint (run::root_checkpoint).
 
 /// This rank's block: the split of y and z with the smallest cut, even cuts (every fluid cell of
 /// this model costs the same).
@@ -181,13 +181,16 @@ int follow_colour(const Scene& sc, const std::optional<std::string>& restart, co
     const run::RankCommand m = run::receive_command(comm);
     switch (m.op) {
       case run::RankOp::kStart:
-        if (restart) parallel::read_checkpoint(*restart, d);
+        run::rank_restart(d, restart);  // the root reports an error, then stops every rank
         break;
       case run::RankOp::kStep:
         colour_rank_step(d, m, f);
         break;
       case run::RankOp::kSync:
         colour_rank_sync<T>(d, nullptr, f, nullptr);
+        break;
+      case run::RankOp::kCheckpoint:
+        run::rank_checkpoint(d, out, std::string(m.name));  // the root reports an error
         break;
       case run::RankOp::kSnapshot: {
         const parallel::Block& b = d.block();
@@ -223,12 +226,14 @@ class ColourGradientRun : public run::RunLoop<ColourGradientRun<T>> {
     for (index_t n = 0; n < g.size(); ++n) fluid_cells_ += !s_.flags().is_wall(n);
     const std::size_t n = std::size_t(g.size());
     f_ = ColourFields<T>(n);
-    if (o.restart) this->load_checkpoint(*o.restart, kFormatVersion, s_);
+    // On ranks the block's initialisation is collective (its sums), as the followers' is: it
+    // comes before a restart the root may refuse, which then stops them (run/ranks.hpp).
     if (comm_.parallel()) {  // the root of a run on ranks
       d_.emplace(sc.cg, colour_block(sc, comm_), comm_);
       d_->initialise(colour_gradient_initial(sc));
       local_ = ColourFields<T>(std::size_t(d_->solver().grid().size()));
     }
+    if (o.restart) this->load_checkpoint(*o.restart, kFormatVersion, s_);
   }
 
   /// Runs the scene; on ranks the followers start with it and stop with its exit status.
@@ -267,7 +272,7 @@ class ColourGradientRun : public run::RunLoop<ColourGradientRun<T>> {
         fmt::print(
             "MPI: {} ranks, the box cut {} x {} (y x z), the root's block {} x {} x {} owned cells, {} halo layers; "
             "the stability check every {} steps combines the blocks' scans, the root gathers the state at each "
-            "output and checkpoint (docs/scaling.md)\n",
+            "output, each rank writes its piece of a checkpoint (docs/scaling.md)\n",
             comm_.size(), b.dims[1], b.dims[2], b.owned_n[0], b.owned_n[1], b.owned_n[2], parallel::kColourGradientHalo,
             kCheckEvery);
       }
@@ -445,7 +450,7 @@ class ColourGradientRun : public run::RunLoop<ColourGradientRun<T>> {
   }
 
   void write_checkpoint_file() {
-    sync();
+    if (!d_) sync();  // on ranks, each writes its block (run/ranks.hpp root_checkpoint)
     io::Checkpoint c;
     c.numbers = {{"format_version", kFormatVersion},
                  {"mass0_grains", m0_[0]},
@@ -460,8 +465,13 @@ class ColourGradientRun : public run::RunLoop<ColourGradientRun<T>> {
                  {"case", run::case_identity(case_)},
                  {"grid", fmt::format("{} {} {}", s_.grid().nx, s_.grid().ny, s_.grid().nz)}};
     this->save_loop_state(c);
-    run::add_state(c, s_);
-    io::write_checkpoint((opt_.out / "checkpoint" / fmt::format("step_{:010d}.h5", step_)).string(), c);
+    const fs::path path = opt_.out / "checkpoint" / fmt::format("step_{:010d}.h5", step_);
+    if (d_) {
+      run::root_checkpoint(*d_, opt_.out, path, c);
+    } else {
+      run::add_state(c, s_);
+      run::write_serial_checkpoint(path, c);
+    }
     run::prune_checkpoints(opt_.out / "checkpoint", std::size_t(case_.integer("run.checkpoints_kept")));
   }
 

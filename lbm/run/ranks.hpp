@@ -2,12 +2,13 @@
 ///
 /// Every rank steps the solver on its own block (parallel::Distributed). The stability check every
 /// 50 steps combines the blocks' scans (rank_check). The root also holds the whole box's solver,
-/// never stepped: at each output, checkpoint and stop the blocks are gathered into it (sync), and
-/// the serial code measures and checkpoints it as if it had run the steps itself; each rank writes
-/// its piece of a snapshot (rank_snapshot). So the outputs of a run on any number of ranks are
-/// those of the serial run (tests/mpi/lbm_drum_mpi.py), and its checkpoints are the serial files,
-/// which restart on any number of ranks. Before each step, check, sync and snapshot the root
-/// broadcasts what comes next (RankCommand); the followers wait for it.
+/// never stepped: at each output and stop the blocks are gathered into it (sync), and the serial
+/// code measures it as if it had run the steps itself; each rank writes its piece of a snapshot
+/// (rank_snapshot) and of a checkpoint (rank_checkpoint: no gather; the root adds the manifest).
+/// So the outputs of a run on any number of ranks are those of the serial run
+/// (tests/mpi/lbm_drum_mpi.py), and its checkpoints read as the serial files and restart on any
+/// number of ranks. Before each step, check, sync, snapshot and checkpoint the root broadcasts
+/// what comes next (RankCommand); the followers wait for it.
 #pragma once
 
 #include <cstdint>
@@ -27,14 +28,15 @@
 
 namespace lbm::run {
 
-enum class RankOp : std::int32_t { kStart, kStep, kCheck, kSync, kSnapshot, kStop };
+enum class RankOp : std::int32_t { kStart, kStep, kCheck, kSync, kSnapshot, kCheckpoint, kStop };
 
 struct RankCommand {
   RankOp op = RankOp::kStop;
   std::int32_t outputs = 0;  ///< kStep: the step writes the shear rate and pressure fields
   std::int32_t code = 0;     ///< kStop: the exit status
   double speed = 1;          ///< kStep: the wall speed (spin-up)
-  char name[64] = {};        ///< kSnapshot: the snapshot's file name (NAME.pvti, pieces NAME_rK.vti)
+  char name[64] = {};        ///< kSnapshot: the snapshot's file name (NAME.pvti, pieces NAME_rK.vti);
+                             ///< kCheckpoint: the checkpoint's (checkpoint/NAME.h5, pieces NAME.ranks/)
 };
 
 inline RankCommand receive_command(const parallel::Communicator& c) {
@@ -166,8 +168,9 @@ LiquidScan rank_check(D& d, double& mass) {
 }
 
 /// A snapshot on ranks: this rank's `arrays` (its owned block) as the piece `stem`_r<rank>.vti of
-/// `dir`, and on the root `stem`.pvti over every rank's piece; collective. Returns, on the root,
-/// the first rank's error (empty if every piece was written; then the .pvti is written too).
+/// `dir`, and on the root `stem`.pvti over every rank's piece; collective. Returns the first
+/// rank's error (empty if every piece was written; then the root writes the .pvti too, and
+/// returns its error).
 inline std::string write_rank_pieces(const parallel::Communicator& comm, const parallel::Block& b,
                                      const io::ImageGeometry& geo, const std::vector<io::CellArray>& arrays,
                                      const std::filesystem::path& dir, const std::string& stem) {
@@ -179,12 +182,8 @@ inline std::string write_rank_pieces(const parallel::Communicator& comm, const p
     error = e.what();
     if (error.empty()) error = "rank " + std::to_string(comm.rank()) + " could not write its piece";
   }
-  std::vector<std::size_t> sizes;
-  const std::vector<char> all = comm.gather(error.data(), error.size(), &sizes);
-  if (!comm.root()) return error;
-  std::size_t at = 0;
-  for (std::size_t r = 0; r < sizes.size(); at += sizes[r], ++r)
-    if (sizes[r]) return std::string(all.data() + at, sizes[r]);
+  error = parallel::first_error(comm, error);
+  if (!comm.root() || !error.empty()) return error;
   std::vector<std::pair<io::PieceExtent, std::string>> pieces;
   for (int r = 0; r < comm.size(); ++r) {
     const parallel::Block rb = parallel::make_block(b.global, b.dims, r, b.width, b.cuts);
@@ -213,6 +212,30 @@ std::string root_snapshot(const parallel::Communicator& comm, const std::string&
   return stem + ".pvti";
 }
 
+/// The checkpoint `stem` of a run on ranks, out/checkpoint/`stem`.h5, on every rank: its piece,
+/// and on the root, with `meta` (the run's values), the manifest (parallel/checkpoint.hpp);
+/// collective. The followers take it on kCheckpoint, with an empty `meta`. Returns the first
+/// rank's error, or empty.
+template <class D>
+std::string rank_checkpoint(D& d, const std::filesystem::path& out, const std::string& stem,
+                            const io::Checkpoint& meta = {}) {
+  return parallel::write_checkpoint((out / "checkpoint" / (stem + ".h5")).string(), d, meta);
+}
+
+/// The root's checkpoint `file` (out/checkpoint/NAME.h5) on ranks: commands the followers, then
+/// writes its piece and the manifest with `meta`; throws WriteError for an error.
+template <class D>
+void root_checkpoint(D& d, const std::filesystem::path& out, const std::filesystem::path& file,
+                     const io::Checkpoint& meta) {
+  const std::string stem = file.stem().string();
+  RankCommand m{RankOp::kCheckpoint};
+  if (stem.size() >= sizeof m.name) throw Error("checkpoint name too long: " + stem);
+  std::copy(stem.begin(), stem.end(), m.name);
+  send_command(d.comm(), m);
+  const std::string error = rank_checkpoint(d, out, stem, meta);
+  if (!error.empty()) throw WriteError(error);
+}
+
 /// The free-surface snapshot every rank takes on kSnapshot (write_rank_pieces).
 template <class D, class T>
 std::string rank_snapshot(D& d, const Scene& sc, const T* shear, const T* pressure, const std::filesystem::path& dir,
@@ -222,6 +245,23 @@ std::string rank_snapshot(D& d, const Scene& sc, const T* shear, const T* pressu
                            snapshot_arrays(d.solver(), shear, pressure, sc, b.halo, b.owned_n), dir, stem);
 }
 
+/// Every rank's part of a restart, on kStart: its box of the `restart` checkpoint (if any) into
+/// its block; collective. Returns, on every rank, the first rank's error (empty: all read), so
+/// that a rank that cannot read its box (a piece damaged since the root checked the file) stops
+/// the run with the reason instead of leaving the others waiting.
+template <class D>
+std::string rank_restart(D& d, const std::optional<std::string>& restart) {
+  if (!restart) return {};
+  std::string error;
+  try {
+    parallel::read_checkpoint(*restart, d);
+  } catch (const std::exception& e) {
+    error = e.what();
+    if (error.empty()) error = "rank " + std::to_string(d.comm().rank()) + " could not read its box";
+  }
+  return parallel::first_error(d.comm(), error);
+}
+
 /// The root's run on ranks, `d` set (a serial run: null): starts the followers, loads this rank's
 /// block of the restart checkpoint, runs `steps()` and stops the followers with its exit status.
 /// `synced()` is called once the root's whole-box solver and the blocks hold the same state.
@@ -229,7 +269,8 @@ template <class D, class Steps, class Synced>
 int drive_followers(D* d, const std::optional<std::string>& restart, Steps steps, Synced synced) {
   if (d) {
     send_command(d->comm(), {RankOp::kStart});
-    if (restart) parallel::read_checkpoint(*restart, *d);
+    if (const std::string e = rank_restart(*d, restart); !e.empty())
+      throw CaseError("--restart " + *restart + ": " + e);  // the followers are stopped with exit 2
     synced();
   }
   const int rc = steps();
@@ -268,7 +309,7 @@ int follow(const Scene& sc, const std::optional<std::string>& restart, const std
     const RankCommand m = receive_command(comm);
     switch (m.op) {
       case RankOp::kStart:
-        if (restart) parallel::read_checkpoint(*restart, d);
+        rank_restart(d, restart);  // the root reports an error, then stops every rank
         break;
       case RankOp::kStep:
         rank_step(d, m, shear.data(), pressure.data(), acc);
@@ -283,6 +324,9 @@ int follow(const Scene& sc, const std::optional<std::string>& restart, const std
         break;
       case RankOp::kSync:
         rank_sync<decltype(d), Solver, T>(d, nullptr, shear.data(), pressure.data(), nullptr, nullptr, acc);
+        break;
+      case RankOp::kCheckpoint:
+        rank_checkpoint(d, out, std::string(m.name));  // the root reports an error
         break;
       case RankOp::kStop:
         return m.code;

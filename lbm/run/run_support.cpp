@@ -69,7 +69,17 @@ std::vector<fs::path> list_checkpoints(const fs::path& dir) {
 
 void prune_checkpoints(const fs::path& dir, std::size_t keep) {
   const std::vector<fs::path> all = list_checkpoints(dir);
-  for (std::size_t k = 0; k + keep < all.size(); ++k) fs::remove(all[k]);
+  for (std::size_t k = 0; k + keep < all.size(); ++k) {
+    fs::remove(all[k]);
+    std::error_code ec;
+    fs::remove_all(io::pieces_directory(all[k]), ec);  // written on ranks: its pieces too
+  }
+}
+
+void write_serial_checkpoint(const fs::path& path, const io::Checkpoint& c) {
+  io::write_checkpoint(path.string(), c);
+  std::error_code ec;
+  fs::remove_all(io::pieces_directory(path), ec);  // of a run on ranks that wrote this step before
 }
 
 void keep_timeseries_up_to(const fs::path& path, long step, const std::string& header) {

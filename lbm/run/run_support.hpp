@@ -43,8 +43,11 @@ std::string case_identity(const Case& c);
 
 /// The checkpoints in `dir`, oldest first (their names sort by step).
 std::vector<std::filesystem::path> list_checkpoints(const std::filesystem::path& dir);
-/// Removes all but the newest `keep` of them.
+/// Removes all but the newest `keep` of them (and the pieces of one written on ranks).
 void prune_checkpoints(const std::filesystem::path& dir, std::size_t keep);
+/// Writes the checkpoint of a serial run, and removes the pieces of a checkpoint of the same name
+/// written on ranks (parallel/checkpoint.hpp) by an earlier run into the same directory.
+void write_serial_checkpoint(const std::filesystem::path& path, const io::Checkpoint& c);
 /// On a restart: `path` keeps its whole rows up to `step` (a full disk may have cut the last one short).
 void keep_timeseries_up_to(const std::filesystem::path& path, long step, const std::string& header);
 

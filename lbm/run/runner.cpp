@@ -66,13 +66,15 @@ class SceneRun : public run::RunLoop<SceneRun<T, Rheology>> {
     s_.initialise(sc.initial);
     const std::size_t n = std::size_t(sc.setup.grid.size());
     shear_.assign(n, T(0)), pressure_.assign(n, T(0));
-    if (o.restart) this->load_checkpoint(*o.restart, kFormatVersion, s_);
+    // On ranks the block's initialisation is collective (its sums), as the followers' is: it
+    // comes before a restart the root may refuse, which then stops them (run/ranks.hpp).
     if (comm_.parallel()) {  // the root of a run on ranks (run/ranks.hpp)
       d_.emplace(sc.setup, run::rank_block(sc, comm_), comm_, TRT{}, rh);
       d_->initialise(sc.initial);
       const std::size_t nl = std::size_t(d_->solver().grid().size());
       local_shear_.assign(nl, T(0)), local_pressure_.assign(nl, T(0));
     }
+    if (o.restart) this->load_checkpoint(*o.restart, kFormatVersion, s_);
   }
 
   /// Runs the scene (exit 4 for an output that cannot be written: run/run_loop.hpp). On ranks,
@@ -92,9 +94,8 @@ class SceneRun : public run::RunLoop<SceneRun<T, Rheology>> {
         const parallel::Block& b = d_->block();
         fmt::print(
             "MPI: {} ranks, the box cut {} x {} (y x z), the root's block {} x {} x {} owned cells, {} halo layers; "
-            "the "
-            "stability check every {} steps combines the blocks' scans, the root gathers the state at each output "
-            "and checkpoint (docs/scaling.md)\n",
+            "the stability check every {} steps combines the blocks' scans, the root gathers the state at each "
+            "output, each rank writes its piece of a checkpoint (docs/scaling.md)\n",
             comm_.size(), b.dims[1], b.dims[2], b.owned_n[0], b.owned_n[1], b.owned_n[2], parallel::kFreeSurfaceHalo,
             kCheckEvery);
       }
@@ -157,7 +158,7 @@ class SceneRun : public run::RunLoop<SceneRun<T, Rheology>> {
   const char* precision() const { return sizeof(T) == 4 ? "float" : "double"; }
 
   void write_checkpoint_file() {
-    sync();
+    if (!d_) sync();  // on ranks, each writes its block (run/ranks.hpp root_checkpoint)
     io::Checkpoint c;
     c.numbers = {{"format_version", kFormatVersion},
                  {"mass0", m0_},
@@ -176,13 +177,17 @@ class SceneRun : public run::RunLoop<SceneRun<T, Rheology>> {
     std::vector<double> ft, fx;
     for (const auto& [t, x] : front_history_) ft.push_back(t), fx.push_back(x);
     c.f64["front_t"] = ft, c.f64["front_x"] = fx;
-    // Gas and wall cells' slots hold scratch values (rewritten before they are read): cleared, so
-    // that two checkpoints of the same state are bit-identical files' arrays; then every array is
-    // written from the solver's own memory.
-    s_.clear_scratch();
-    run::add_state(c, s_);
     const fs::path path = opt_.out / "checkpoint" / fmt::format("step_{:010d}.h5", step_);
-    io::write_checkpoint(path.string(), c);
+    if (d_) {
+      run::root_checkpoint(*d_, opt_.out, path, c);
+    } else {
+      // Gas and wall cells' slots hold scratch values (rewritten before they are read): cleared,
+      // so that two checkpoints of the same state are bit-identical files' arrays; then every
+      // array is written from the solver's own memory.
+      s_.clear_scratch();
+      run::add_state(c, s_);
+      run::write_serial_checkpoint(path, c);
+    }
     // Keep the newest run.checkpoints_kept (only once the new one is safely written).
     run::prune_checkpoints(opt_.out / "checkpoint", std::size_t(case_.integer("run.checkpoints_kept")));
   }

@@ -170,7 +170,7 @@ TEST(Decomposition, CheckpointWrittenOnTwoRanks) {
   // Each rank wrote its piece; the manifest, read whole as a serial checkpoint, holds the same
   // arrays as the gather of the ranks' blocks.
   EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(checkpoint_path()).parent_path() /
-                                      piece_file(checkpoint_path(), comm.rank())));
+                                      io::piece_file(checkpoint_path(), comm.rank())));
   const Arrays gathered = gathered_state(d);
   Arrays read;
   if (comm.root()) {

@@ -12,7 +12,8 @@
     lbm_drum_mpi.py restart [CASE]
         the end-wall drum (CASE "end_walls", the default, or "colour") on 2 ranks, stopped at its
         first checkpoint's step (the run ends there),
-        is continued with --restart on 1 and on 4 ranks: both end with every checkpoint array and
+        is continued with --restart on 1 and on 4 ranks (its checkpoint is a manifest and a piece
+        per rank; without its pieces it is refused, exit 2): both end with every checkpoint array and
         snapshot of the uninterrupted serial run, and the 4-rank restart with every time-series row
         and summary figure of the 1-rank one (a restart, serial too, does not carry the conversion
         counters and the last conversion step of each cell, so its flicker counts and summed
@@ -154,6 +155,16 @@ def restart(case):
         check(bool(ckpts), "it wrote a checkpoint", problems)
         if not ckpts:
             return problems
+        # Written on 2 ranks: a manifest and one piece per rank beside it (parallel/checkpoint.hpp).
+        pieces = sorted(p.name for p in ckpts[-1].with_suffix(".ranks").glob("*.h5"))
+        check(pieces == ["rank_0000.h5", "rank_0001.h5"], f"one piece per rank ({', '.join(pieces)})", problems)
+        # The manifest without its pieces is refused with the reason (HDF5 would read zeros).
+        lost = tmp / "pieces_lost"
+        shutil.copytree(first, lost)
+        shutil.rmtree((lost / "checkpoint" / ckpts[-1].name).with_suffix(".ranks"))
+        p = run(lost, args + ["--restart", str(lost / "checkpoint" / ckpts[-1].name)], 2)
+        check(p.returncode == 2 and "is missing" in p.stderr and "keep or copy both" in p.stderr,
+              f"a manifest whose pieces are gone: exit 2 with the reason (got {p.returncode})", problems)
         for ranks in (1, 4):
             out = tmp / f"restart_np{ranks}"
             shutil.copytree(first, out)
