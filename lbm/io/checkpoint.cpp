@@ -24,8 +24,11 @@ const typename V::mapped_type& find(const V& map, const std::string& name, const
   return it->second;
 }
 
+/// Writes `count` values from `data`: contiguous, or (run > 0) runs of `run` values one every
+/// `stride` values (Checkpoint::View).
 template <class T>
-void write_array(H5::Group& g, const std::string& name, const T* data, std::size_t count, const H5::PredType& type) {
+void write_array(H5::Group& g, const std::string& name, const T* data, std::size_t count, const H5::PredType& type,
+                 std::size_t run = 0, std::size_t stride = 0) {
   const hsize_t n = count;
   H5::DataSpace space(1, &n);
   H5::DSetCreatPropList props;
@@ -35,7 +38,16 @@ void write_array(H5::Group& g, const std::string& name, const T* data, std::size
     props.setDeflate(1);
   }
   H5::DataSet d = g.createDataSet(name, type, space, props);
-  if (n) d.write(data, type);
+  if (!n) return;
+  if (!run || run == count) {
+    d.write(data, type);
+    return;
+  }
+  if (count % run || stride < run) throw Error("checkpoint: the view " + name + " is not whole runs");
+  const hsize_t runs = count / run, start = 0, step = stride, block = run, extent = (runs - 1) * stride + run;
+  H5::DataSpace memory(1, &extent);
+  memory.selectHyperslab(H5S_SELECT_SET, &runs, &start, &step, &block);
+  d.write(data, type, memory, space);
 }
 
 /// The runs of an axis of a box, `n` cells from `lo`, wrapped into [0, size): per run its first
@@ -187,9 +199,9 @@ std::vector<char> file_image(const std::string& path, const Checkpoint& c,
       for (const auto& [k, v] : c.f32) write_array(g32, k, v.data(), v.size(), H5::PredType::NATIVE_FLOAT);
       for (const auto& [k, v] : c.u8) write_array(g8, k, v.data(), v.size(), H5::PredType::NATIVE_UINT8);
       for (const Checkpoint::View& v : c.views) {
-        if (v.f64) write_array(g64, v.name, v.f64, v.n, H5::PredType::NATIVE_DOUBLE);
-        if (v.f32) write_array(g32, v.name, v.f32, v.n, H5::PredType::NATIVE_FLOAT);
-        if (v.u8) write_array(g8, v.name, v.u8, v.n, H5::PredType::NATIVE_UINT8);
+        if (v.f64) write_array(g64, v.name, v.f64, v.n, H5::PredType::NATIVE_DOUBLE, v.run, v.stride);
+        if (v.f32) write_array(g32, v.name, v.f32, v.n, H5::PredType::NATIVE_FLOAT, v.run, v.stride);
+        if (v.u8) write_array(g8, v.name, v.u8, v.n, H5::PredType::NATIVE_UINT8, v.run, v.stride);
       }
     }
     if (more) more(f);

@@ -32,12 +32,15 @@ struct Checkpoint {
   std::map<std::string, std::string> strings;
   /// Arrays written straight from the caller's memory (no copy: a run's populations are most of
   /// its memory); stored like the arrays above and read back into them. Exactly one pointer set.
+  /// With `run` set, the `n` values are runs of `run` values, one every `stride` values from the
+  /// pointer (a rank's owned block of its box: whole x rows of its y range, one run per z).
   struct View {
     std::string name;
     const double* f64 = nullptr;
     const float* f32 = nullptr;
     const std::uint8_t* u8 = nullptr;
     std::size_t n = 0;
+    std::size_t run = 0, stride = 0;
   };
   std::vector<View> views;
 

@@ -67,21 +67,39 @@ std::string write_checkpoint(const std::string& path, Distributed<Solver>& d, co
     piece.strings["stamp"] = stamp;
     if (meta.numbers.count("step")) piece.numbers["step"] = meta.numbers.at("step");
     d.solver().clear_scratch();
+    // A per-cell array is written from the solver's memory (no copy): the owned block is whole x
+    // rows of the owned y range, one run per owned z layer, a layer of the box apart.
+    const Grid local = b.local();
+    const std::size_t first = std::size_t(local.index(0, b.halo[1], b.halo[2]));
+    const std::size_t run = std::size_t(local.nx) * std::size_t(b.owned_n[1]);
+    const std::size_t stride = std::size_t(local.nx) * std::size_t(local.ny);
+    const std::size_t owned = run * std::size_t(b.owned_n[2]);
     d.solver().visit_state([&](const char* name, auto* p, std::size_t n) {
       using V = std::remove_cv_t<std::remove_pointer_t<decltype(p)>>;
       constexpr io::ArrayType type = std::is_same_v<V, double>  ? io::ArrayType::kF64
                                      : std::is_same_v<V, float> ? io::ArrayType::kF32
                                                                 : io::ArrayType::kU8;
-      const bool per_cell = n == std::size_t(b.local().size());
-      std::vector<V> values = per_cell ? owned_values(b, p) : std::vector<V>(p, p + n);
-      io::Checkpoint& into = per_cell ? piece : whole;  // a value of the whole state: the manifest
-      if (per_cell) cells.push_back({name, type});
+      if (n != std::size_t(local.size())) {  // a value of the whole state: in the manifest
+        if constexpr (std::is_same_v<V, double>)
+          whole.f64[name].assign(p, p + n);
+        else if constexpr (std::is_same_v<V, float>)
+          whole.f32[name].assign(p, p + n);
+        else
+          whole.u8[name].assign(p, p + n);
+        return;
+      }
+      cells.push_back({name, type});
+      io::Checkpoint::View v{name};
+      v.n = owned, v.run = run, v.stride = stride;
       if constexpr (std::is_same_v<V, double>)
-        into.f64[name] = std::move(values);
+        v.f64 = p + first;
       else if constexpr (std::is_same_v<V, float>)
-        into.f32[name] = std::move(values);
-      else
-        into.u8[name] = std::vector<std::uint8_t>(values.begin(), values.end());
+        v.f32 = p + first;
+      else {
+        static_assert(sizeof(V) == 1, "a state array is double, float or one byte a cell");
+        v.u8 = reinterpret_cast<const std::uint8_t*>(p + first);
+      }
+      piece.views.push_back(v);
     });
     try {
       io::write_checkpoint((fs::path(path).parent_path() / io::piece_file(path, comm.rank())).string(), piece);

@@ -161,7 +161,7 @@ class HaloExchange {
   long exchanges_ = 0;
 };
 
-/// This rank's owned block of a local array, x fastest (a checkpoint piece, a gather's part).
+/// This rank's owned block of a local array, x fastest (its part of a gather).
 template <class E>
 std::vector<std::remove_cv_t<E>> owned_values(const Block& b, const E* local) {
   std::vector<std::remove_cv_t<E>> mine;
