@@ -13,7 +13,8 @@
         the end-wall drum (CASE "end_walls", the default, or "colour") on 2 ranks, stopped at its
         first checkpoint's step (the run ends there),
         is continued with --restart on 1 and on 4 ranks (its checkpoint is a manifest and a piece
-        per rank; without its pieces it is refused, exit 2): both end with every checkpoint array and
+        per rank; without its pieces it is refused, exit 2, and so is it for another case, on 2 ranks,
+        without hanging): both end with every checkpoint array and
         snapshot of the uninterrupted serial run, and the 4-rank restart with every time-series row
         and summary figure of the 1-rank one (a restart, serial too, does not carry the conversion
         counters and the last conversion step of each cell, so its flicker counts and summed
@@ -62,11 +63,14 @@ HALO_COUNTED = {"fraction_tau_min", "fraction_tau_max"}
 MACHINE = {"wall_s", "wall_time_s", "mlups", "mflups", "stages_s", "peak_resident_bytes", "field_bytes"}
 
 
-def run(out, args, ranks=1):
+def run(out, args, ranks=1, timeout=None):
     cmd = [DRUM, "--quiet", "--out", str(out)] + args
     if ranks > 1:
         cmd = [MPIEXEC, "--oversubscribe", "-np", str(ranks)] + cmd
-    p = subprocess.run(cmd, capture_output=True, text=True)
+    try:
+        p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return subprocess.CompletedProcess(cmd, "timeout", "", f"no exit within {timeout} s (the ranks hung)")
     if p.returncode != 0:
         print(p.stdout[-3000:], p.stderr[-3000:])
     return p
@@ -162,9 +166,16 @@ def restart(case):
         lost = tmp / "pieces_lost"
         shutil.copytree(first, lost)
         shutil.rmtree((lost / "checkpoint" / ckpts[-1].name).with_suffix(".ranks"))
-        p = run(lost, args + ["--restart", str(lost / "checkpoint" / ckpts[-1].name)], 2)
+        p = run(lost, args + ["--restart", str(lost / "checkpoint" / ckpts[-1].name)], 2, timeout=120)
         check(p.returncode == 2 and "is missing" in p.stderr and "keep or copy both" in p.stderr,
               f"a manifest whose pieces are gone: exit 2 with the reason (got {p.returncode})", problems)
+        # A checkpoint of another case, refused by the root, stops the followers too (they hung,
+        # waiting in the block's initialisation, before the root initialised its block first).
+        other = tmp / "other_case"
+        p = run(other, args + ["--set", "drum.omega=3.0", "--restart", str(ckpts[-1])], 2, timeout=120)
+        check(p.returncode == 2 and "different case" in p.stderr and not other.exists(),
+              f"another case's checkpoint on 2 ranks: exit 2, the reason, nothing written (got {p.returncode})",
+              problems)
         for ranks in (1, 4):
             out = tmp / f"restart_np{ranks}"
             shutil.copytree(first, out)
