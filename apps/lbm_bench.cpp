@@ -197,13 +197,15 @@ int bench_distributed(int nx, int nz, int steps, const std::string& json) {
   d.initialise(sc.initial);
   d.run(std::max(1, steps / 10));  // warm-up
   comm.barrier();
-  const double e0 = d.exchange_seconds(), r0 = d.rows_seconds();
+  const double e0 = d.exchange_seconds(), r0 = d.rows_seconds(), m0 = d.halo().transfer_seconds();
   const std::size_t bytes0 = comm.bytes_sent();
   const auto t0 = Clock::now();
   d.run(steps);
   comm.barrier();
   const double wall = seconds_since(t0), exch = comm.max(d.exchange_seconds() - e0),
-               exch_min = comm.min(d.exchange_seconds() - e0), rows = comm.max(d.rows_seconds() - r0);
+               exch_min = comm.min(d.exchange_seconds() - e0), rows = comm.max(d.rows_seconds() - r0),
+               messages = comm.max(d.halo().transfer_seconds() - m0),
+               messages_min = comm.min(d.halo().transfer_seconds() - m0);
   const double sent = comm.max(double(comm.bytes_sent() - bytes0) / steps);
   const double owned = double(b.owned_n[0]) * b.owned_n[1] * b.owned_n[2];
   const double box = double(d.solver().grid().size());
@@ -214,19 +216,22 @@ int bench_distributed(int nx, int nz, int steps, const std::string& json) {
     fmt::print(
         "drum_mpi {}: {} x {} x {} cells, {} ranks cut {} x {} (y x z), halo {}, {} OpenMP threads per rank: {:.3f} "
         "ms/step, {:.2f} MLUPS; exchange {:.1f} % of the step (the rank that waits most; {:.1f} % the one that waits "
-        "least; of it the active rows' rebuild {:.1f} %); {:.3f} MB sent per rank per step; "
+        "least; of it the active rows' rebuild {:.1f} %, the messages {:.1f} % ({:.1f} % the least: the rest is the "
+        "neighbour's lag), packing and unpacking the rest); {:.3f} MB sent per rank per step; "
         "box / owned cells {:.3f} (slowest rank)\n",
         sizeof(T) == 8 ? "double" : "float", g.nx, g.ny, g.nz, comm.size(), b.dims[1], b.dims[2], b.width,
         omp_get_max_threads(), 1e3 * wall / steps, mlups, 100 * exch / wall, 100 * exch_min / wall, 100 * rows / wall,
-        sent / 1e6, redundancy);
+        100 * messages / wall, 100 * messages_min / wall, sent / 1e6, redundancy);
     if (!json.empty())
       lbm::write_file_atomic(
           json, fmt::format("{{\"model\": \"drum_mpi\", \"precision\": \"{}\", \"cells\": {}, \"ranks\": {}, "
                             "\"dims\": [1, {}, {}], \"halo\": {}, \"threads\": {}, \"step_s\": {:.6g}, "
-                            "\"mlups\": {:.4f}, \"exchange_fraction\": {:.4f}, \"bytes_per_rank_step\": {:.0f}, "
+                            "\"mlups\": {:.4f}, \"exchange_fraction\": {:.4f}, \"message_fraction\": {:.4f}, "
+                            "\"message_fraction_min\": {:.4f}, \"bytes_per_rank_step\": {:.0f}, "
                             "\"box_over_owned\": {:.4f}}}\n",
                             sizeof(T) == 8 ? "double" : "float", g.size(), comm.size(), b.dims[1], b.dims[2], b.width,
-                            omp_get_max_threads(), wall / steps, mlups, exch / wall, sent, redundancy));
+                            omp_get_max_threads(), wall / steps, mlups, exch / wall, messages / wall,
+                            messages_min / wall, sent, redundancy));
   }
   return 0;
 }

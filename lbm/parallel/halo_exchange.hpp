@@ -9,6 +9,7 @@
 #pragma once
 
 #include <algorithm>
+#include <chrono>
 #include <cstdint>
 #include <cstring>
 #include <string>
@@ -105,9 +106,11 @@ class HaloExchange {
         const int tag = 10 + axis * 4 + (side > 0) * 2;
         if (at != bytes) throw Error("halo exchange: the packed message does not have the size it was given");
         std::uint64_t send_bytes = at, recv_bytes = 0;
+        const auto t0 = std::chrono::steady_clock::now();
         comm_.sendrecv(&send_bytes, sizeof send_bytes, to, &recv_bytes, sizeof recv_bytes, from, tag);
         if (recv_.size() < recv_bytes) recv_.resize(recv_bytes);
         comm_.sendrecv(send_.data(), at, to, recv_.data(), recv_bytes, from, tag + 1);
+        transfer_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         std::size_t from_at = 0;
         for (int pass = 0; pass < 2; ++pass) {
           if (pass == 1) {  // the receiver's liquid cells, from the flags just received
@@ -145,6 +148,10 @@ class HaloExchange {
 
   /// Bytes this rank sent per exchange (the halo traffic of one step).
   double bytes_per_exchange() const { return exchanges_ ? double(bytes_) / double(exchanges_) : 0.0; }
+  /// Wall-clock seconds in the messages themselves (MPI_Sendrecv: the transfer and the wait for
+  /// the neighbour to reach it); the rest of an exchange is packing and unpacking. Only the
+  /// messages could overlap interior work (docs/scaling.md).
+  double transfer_seconds() const { return transfer_s_; }
 
  private:
   Block block_;
@@ -159,6 +166,7 @@ class HaloExchange {
   std::vector<index_t> liquid_;
   std::size_t bytes_ = 0;
   long exchanges_ = 0;
+  double transfer_s_ = 0;
 };
 
 /// This rank's owned block of a local array, x fastest (its part of a gather).
