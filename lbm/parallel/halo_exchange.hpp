@@ -200,15 +200,4 @@ std::vector<E> gather_owned(const Block& b, const Communicator& comm, const E* l
   return global;
 }
 
-/// This rank's box (owned cells and halo) of a global array that every rank holds.
-template <class E>
-void copy_box(const Block& b, const E* global, E* local) {
-  const Grid lg = b.local();
-  for (int z = 0; z < lg.nz; ++z)
-    for (int y = 0; y < lg.ny; ++y) {
-      const auto [gx, gy, gz] = b.global_cell(0, y, z);
-      std::memcpy(local + lg.index(0, y, z), global + b.global.index(gx, gy, gz), std::size_t(lg.nx) * sizeof(E));
-    }
-}
-
 }  // namespace lbm::parallel
