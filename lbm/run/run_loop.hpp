@@ -143,14 +143,14 @@ class RunLoop {
       // Output k falls on the step nearest k * run.output_interval (and the last on the end).
       const long next =
           std::min(r.sc_.steps, std::max(step_ + 1, std::lround(double(outputs_ + 1) * r.sc_.output_steps)));
-      const auto c0 = Clock::now();
       while (step_ < next) {
+        // The steps' own time (the MLUPS of the progress line and the summary), from the first
+        // step on: the stability checks and outputs between them are not counted.
+        const auto c0 = Clock::now();
         r.advance(step_ + 1 == next);
         ++step_;
-        if (interrupted()) {
-          compute_s_ += seconds_since(c0);
-          return interrupt();
-        }
+        compute_s_ += seconds_since(c0);
+        if (interrupted()) return interrupt();
         if (step_ % kCheckEvery == 0 && step_ < next)
           if (const int rc = r.check(step_); rc) return rc;
         if (step_ % 64 == 0 && seconds_since(last_progress) > progress_every) {
@@ -158,7 +158,6 @@ class RunLoop {
           last_progress = Clock::now();
         }
       }
-      compute_s_ += seconds_since(c0);
       if (const int rc = r.check(step_); rc) return rc;
       r.output(step_);
       ++outputs_;
