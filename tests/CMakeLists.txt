@@ -164,10 +164,12 @@ if(MPI_CXX_FOUND AND NOT LBM_SANITIZE)
   set_tests_properties(MPI.one_rank MPI.np4 PROPERTIES FIXTURES_REQUIRED mpi_checkpoint)
 endif()
 # lbm_drum itself on 2 and 4 ranks against the serial run (free surface and colour gradient), a
-# restart across rank counts, and the refusal of a box too thin for the halo (tests/mpi/lbm_drum_mpi.py).
+# restart across rank counts, SIGINT to the ranks and to mpirun, and the refusal of a box too thin for
+# the halo (tests/mpi/lbm_drum_mpi.py).
 if(MPI_CXX_FOUND AND NOT LBM_SANITIZE)
   set(mpi_env "LBM_DRUM=$<TARGET_FILE:lbm_drum>;MPIEXEC=${MPIEXEC_EXECUTABLE};OMP_NUM_THREADS=1;PYTHONDONTWRITEBYTECODE=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
-  foreach(what "identical;default" "identical;end_walls" "identical;colour" "restart" "restart;colour" "refuse")
+  foreach(what "identical;default" "identical;end_walls" "identical;colour" "restart" "restart;colour" "interrupt"
+               "refuse")
     string(REPLACE ";" "." tname "${what}")
     add_test(NAME MPI.lbm_drum.${tname} COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/mpi/lbm_drum_mpi.py ${what})
     set_tests_properties(MPI.lbm_drum.${tname} PROPERTIES LABELS mpi TIMEOUT 900 PROCESSORS 2 ENVIRONMENT "${mpi_env}")

@@ -19,6 +19,13 @@
         and summary figure of the 1-rank one (a restart, serial too, does not carry the conversion
         counters and the last conversion step of each cell, so its flicker counts and summed
         conversions differ from an uninterrupted run's: docs/scaling.md)
+    lbm_drum_mpi.py interrupt
+        the end-wall drum on 2 ranks, sent SIGINT 50 ms after its second snapshot (at no particular
+        step): to every rank, as a batch scheduler signals the tasks of a job, mpirun exits 130;
+        to mpirun, which passes it on, mpirun exits 1 (Open MPI's own status). Both ways
+        summary.json says "interrupted" and the checkpoint of the step it stopped at (a piece per
+        rank) is named; continued with --restart on 2 ranks it ends with every checkpoint array
+        and snapshot of the uninterrupted serial run
     lbm_drum_mpi.py refuse
         the default case on 16 ranks (blocks thinner than the halo) is refused (exit 2, the reason
         once, nothing written)
@@ -28,9 +35,11 @@ LBM_DRUM names the binary, MPIEXEC the launcher.
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
+import time
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -187,6 +196,67 @@ def restart(case):
     return problems
 
 
+def interrupt():
+    problems = []
+    args = CASES["end_walls"]
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        serial = tmp / "serial"
+        check(run(serial, args).returncode == 0, "the serial run ends (exit 0)", problems)
+        for to in ("ranks", "mpirun"):
+            cut = tmp / f"cut_{to}"
+            cmd = [MPIEXEC, "--oversubscribe", "-np", "2", DRUM, "--quiet", "--out", str(cut)] + args
+            p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+            second = cut / "vtk" / "drum_000002.pvti"
+            deadline = time.time() + 300
+            while not second.exists() and p.poll() is None and time.time() < deadline:
+                time.sleep(0.001)
+            time.sleep(0.05)
+            if to == "ranks":  # mpirun's children, the ranks
+                for pid in children(p.pid):
+                    os.kill(pid, signal.SIGINT)
+            else:
+                p.send_signal(signal.SIGINT)
+            try:
+                err = p.communicate(timeout=300)[1]
+            except subprocess.TimeoutExpired:
+                p.kill()
+                problems.append(f"SIGINT to the {to}: no exit within 300 s")
+                continue
+            want = 130 if to == "ranks" else 1
+            check(p.returncode == want, f"SIGINT to the {to}: mpirun exits {want} (got {p.returncode})", problems)
+            summary = json.loads((cut / "summary.json").read_text())
+            check(summary["status"] == "interrupted", f"SIGINT to the {to}: summary.json says interrupted", problems)
+            ckpts = sorted((cut / "checkpoint").glob("*.h5"))
+            kept = ckpts[-1] if ckpts else None
+            named = kept is not None and str(kept) in err
+            check(named, f"SIGINT to the {to}: the message names the newest checkpoint", problems)
+            if not named:
+                print(err[-3000:])
+                continue
+            pieces = sorted(q.name for q in kept.with_suffix(".ranks").glob("*.h5"))
+            check(pieces == ["rank_0000.h5", "rank_0001.h5"], f"SIGINT to the {to}: a piece per rank", problems)
+            r = run(cut, args + ["--restart", str(kept)], 2)
+            check(r.returncode == 0, f"SIGINT to the {to}: the 2-rank restart ends (exit {r.returncode})", problems)
+            if r.returncode == 0:
+                same_fields(serial, cut, f"SIGINT to the {to}, restarted, vs uninterrupted", problems)
+    return problems
+
+
+def children(pid):
+    """The processes whose parent is pid (mpirun's ranks on this node)."""
+    out = []
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                stat = (d / "stat").read_text()
+            except OSError:
+                continue
+            if int(stat[stat.rindex(")") + 2:].split()[1]) == pid:
+                out.append(int(d.name))
+    return out
+
+
 def refuse():
     problems = []
     with tempfile.TemporaryDirectory() as tmp:
@@ -204,6 +274,8 @@ if __name__ == "__main__":
     what = sys.argv[1]
     if what == "identical":
         problems = identical(sys.argv[2])
+    elif what == "interrupt":
+        problems = interrupt()
     elif what == "restart":
         problems = restart(sys.argv[2] if len(sys.argv) > 2 else "end_walls")
     else:
