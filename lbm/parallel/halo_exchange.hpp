@@ -49,18 +49,20 @@ class HaloExchange {
   HaloExchange(const Block& b, const Communicator& comm) : block_(b), comm_(comm) {}
 
   /// Overwrites the halo of every state array of `solver` with the neighbours' owned cells. The
-  /// populations ("pdf_*" arrays) go for liquid cells only: a gas or wall cell's populations are
-  /// scratch, rewritten before they are read (FreeSurfaceSolver::clear_scratch), and leaving
-  /// them out halves the traffic of a third-full drum. The other arrays go whole, first, so the
-  /// receiver knows from the flags which cells' populations follow. Only arrays of one value per
+  /// arrays the solver calls sparse (`halo_sparse(name)`: the populations) go only for the cells
+  /// of `halo_cell(c)`: the free surface's liquid cells (a gas or wall cell's populations are
+  /// scratch, rewritten before they are read: FreeSurfaceSolver::clear_scratch; leaving them out
+  /// halves the traffic of a third-full drum), the colour gradient's fluid cells (a wall cell's
+  /// populations are never written). The other arrays go whole, first, so the receiver knows
+  /// from the flags just received which cells' values follow (the colour gradient's walls do not
+  /// move: its flags are the same on both sides without being sent). Only arrays of one value per
   /// cell are exchanged: a value of the whole state (the colour model's liquid level) is computed
   /// from global sums, the same on every rank.
   template <class Solver>
   void exchange(Solver& solver) {
     const Grid g = block_.local();
     const std::size_t cells = std::size_t(g.size());
-    const FlagField& flags = solver.flags();
-    auto is_pdf = [](const char* name) { return std::strncmp(name, "pdf_", 4) == 0; };
+    auto is_pdf = [&](const char* name) { return solver.halo_sparse(name); };
     for (int axis : {2, 1}) {
       if (!block_.cut(axis)) continue;
       const int h = block_.halo[std::size_t(axis)], n = block_.owned_n[std::size_t(axis)];
@@ -73,7 +75,7 @@ class HaloExchange {
         liquid_.clear();
         for_each_layer_run(g, axis, send_lo, h, [&](index_t first, index_t cells) {
           for (index_t c = first; c < first + cells; ++c)
-            if (flags.is_liquid(c)) liquid_.push_back(c);
+            if (solver.halo_cell(c)) liquid_.push_back(c);
         });
         // The message's size, laid out as it is packed below (the other arrays, then the
         // populations, each from an 8-byte boundary).
@@ -113,11 +115,11 @@ class HaloExchange {
         transfer_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         std::size_t from_at = 0;
         for (int pass = 0; pass < 2; ++pass) {
-          if (pass == 1) {  // the receiver's liquid cells, from the flags just received
+          if (pass == 1) {  // the receiver's cells of the sparse arrays, from the flags just received
             liquid_.clear();
             for_each_layer_run(g, axis, recv_lo, h, [&](index_t first, index_t cells) {
               for (index_t c = first; c < first + cells; ++c)
-                if (flags.is_liquid(c)) liquid_.push_back(c);
+                if (solver.halo_cell(c)) liquid_.push_back(c);
             });
           }
           solver.visit_state([&](const char* name, auto* p, std::size_t count) {

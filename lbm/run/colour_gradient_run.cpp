@@ -287,12 +287,14 @@ class ColourGradientRun : public run::RunLoop<ColourGradientRun<T>> {
     }
     this->prepare_output(precision());
     if (const int rc = this->start_and_loop(kHeader, ts_); rc) return rc;
-    if (!opt_.quiet)
+    if (!opt_.quiet) {
       fmt::print(
           "done: {} steps, {:.4g} s simulated in {:.1f} s wall ({:.2f} MLUPS, {:.2f} MFLUPS); mass drift grains "
           "{:.2e}, fluid {:.2e}; peak memory {:.1f} MB; wrote {}\n",
           step_, step_ * u_.dt, seconds_since(t0_), mlups(), mflups(), drift_[0], drift_[1],
           run::peak_resident_bytes() / 1e6, opt_.out.string());
+      if (d_) run::print_rank_traffic(*d_, seconds_since(t0_));
+    }
     return 0;
   }
 

@@ -11,6 +11,8 @@
 /// what comes next (RankCommand); the followers wait for it.
 #pragma once
 
+#include <fmt/format.h>
+
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -260,6 +262,14 @@ std::string rank_restart(D& d, const std::optional<std::string>& restart) {
     if (error.empty()) error = "rank " + std::to_string(d.comm().rank()) + " could not read its box";
   }
   return parallel::first_error(d.comm(), error);
+}
+
+/// The end-of-run line of a run on ranks: the root's halo traffic per step and its share of the
+/// run's wall time `wall_s` in the exchange (docs/scaling.md).
+template <class D>
+void print_rank_traffic(const D& d, double wall_s) {
+  fmt::print("MPI: the root's halo exchange sent {:.3f} MB per step, {:.1f} % of the wall time in it\n",
+             d.halo().bytes_per_exchange() / 1e6, wall_s > 0 ? 100 * d.exchange_seconds() / wall_s : 0.0);
 }
 
 /// The root's run on ranks, `d` set (a serial run: null): starts the followers, loads this rank's

@@ -132,6 +132,7 @@ class SceneRun : public run::RunLoop<SceneRun<T, Rheology>> {
           "peak memory {:.1f} MB = {:.2f} x the fields; wrote {}\n",
           step_, step_ * u_.dt, wall, mlups(step_), mflups(), drift_, peak_resident_bytes() / 1e6,
           double(peak_resident_bytes()) / double(field_bytes()), opt_.out.string());
+      if (d_) run::print_rank_traffic(*d_, wall);
     }
     return 0;
   }

@@ -32,6 +32,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <optional>
 #include <type_traits>
 #include <vector>
@@ -157,6 +158,13 @@ class ColourGradientSolver {
 
   const Grid& grid() const { return setup_.grid; }
   const FlagField& flags() const { return flags_; }
+  /// The halo exchange on MPI ranks (parallel/halo_exchange.hpp) sends both colours' populations
+  /// and float's carried roundings only for the fluid cells: a wall cell's are never written.
+  static bool halo_sparse(const char* name) {
+    return std::strncmp(name, "red_", 4) == 0 || std::strncmp(name, "blue_", 5) == 0 ||
+           std::strncmp(name, "carry_", 6) == 0;
+  }
+  bool halo_cell(index_t n) const { return !flags_.is_wall(n); }
   const colour::DensityRatio& density() const { return density_; }
 
   /// Sets every fluid cell to the equilibrium of fn(x, y, z) = ColourCell.

@@ -13,6 +13,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <utility>
 
@@ -205,6 +206,10 @@ class FreeSurfaceSolver {
 
   const Grid& grid() const { return setup_.grid; }
   const FlagField& flags() const { return flags_; }
+  /// The halo exchange on MPI ranks (parallel/halo_exchange.hpp) sends the populations only for
+  /// the liquid cells: a gas or wall cell's are scratch (clear_scratch).
+  static bool halo_sparse(const char* name) { return std::strncmp(name, "pdf_", 4) == 0; }
+  bool halo_cell(index_t n) const { return flags_.is_liquid(n); }
   const FreeSurfaceFields<T>& surface() const { return fields_; }
   const PdfField<T>& populations() const { return a_; }
   const ClipCounts& clips() const { return clips_; }

@@ -24,8 +24,8 @@
         step): to every rank, as a batch scheduler signals the tasks of a job, mpirun exits 130;
         to mpirun, which passes it on, mpirun exits 1 (Open MPI's own status). Both ways
         summary.json says "interrupted" and the checkpoint of the step it stopped at (a piece per
-        rank) is named; continued with --restart on 2 ranks it ends with every checkpoint array
-        and snapshot of the uninterrupted serial run
+        rank) is named; continued with --restart on 2 ranks it ends with every array of the
+        uninterrupted serial run's final checkpoint
     lbm_drum_mpi.py refuse
         the default case on 16 ranks (blocks thinner than the halo) is refused (exit 2, the reason
         once, nothing written)
@@ -239,7 +239,14 @@ def interrupt():
             r = run(cut, args + ["--restart", str(kept)], 2)
             check(r.returncode == 0, f"SIGINT to the {to}: the 2-rank restart ends (exit {r.returncode})", problems)
             if r.returncode == 0:
-                same_fields(serial, cut, f"SIGINT to the {to}, restarted, vs uninterrupted", problems)
+                # The newest checkpoint, the run's end: which older ones are kept depends on the
+                # step the signal came at.
+                a = arrays(sorted((serial / "checkpoint").glob("*.h5"))[-1])
+                b = arrays(sorted((cut / "checkpoint").glob("*.h5"))[-1])
+                bad = [k for k in a if k not in b or not np.array_equal(a[k], b[k])]
+                differ = f" (differ: {', '.join(bad[:5])})" if bad else ""
+                check(a.keys() == b.keys() and not bad, f"SIGINT to the {to}, restarted: the final checkpoint's "
+                      f"arrays equal the uninterrupted run's bit for bit{differ}", problems)
     return problems
 
 
