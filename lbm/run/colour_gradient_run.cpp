@@ -267,15 +267,7 @@ class ColourGradientRun : public run::RunLoop<ColourGradientRun<T>> {
     const Grid& g = s_.grid();
     if (!opt_.quiet) {
       this->print_header("colour_gradient");
-      if (d_) {
-        const parallel::Block& b = d_->block();
-        fmt::print(
-            "MPI: {} ranks, the box cut {} x {} (y x z), the root's block {} x {} x {} owned cells, {} halo layers; "
-            "the stability check every {} steps combines the blocks' scans, the root gathers the state at each "
-            "output, each rank writes its piece of a checkpoint (docs/scaling.md)\n",
-            comm_.size(), b.dims[1], b.dims[2], b.owned_n[0], b.owned_n[1], b.owned_n[2], parallel::kColourGradientHalo,
-            kCheckEvery);
-      }
+      if (d_) run::print_rank_layout(*d_, parallel::kColourGradientHalo, kCheckEvery);
       fmt::print(
           "stability limits (checked every {} steps): the run stops past Mach {} (|u| against the sound speed of the "
           "cell's own phase), past a pressure excursion |p / p_0 - 1| of {} and past a relative mass drift of either "

@@ -264,6 +264,18 @@ std::string rank_restart(D& d, const std::optional<std::string>& restart) {
   return parallel::first_error(d.comm(), error);
 }
 
+/// The start-up line of a run on ranks: the ranks, the cut, the root's block and `halo`, and what
+/// the root gathers.
+template <class D>
+void print_rank_layout(const D& d, int halo, long check_every) {
+  const parallel::Block& b = d.block();
+  fmt::print(
+      "MPI: {} ranks, the box cut {} x {} (y x z), the root's block {} x {} x {} owned cells, {} halo layers; the "
+      "stability check every {} steps combines the blocks' scans, the root gathers the state at each output, each "
+      "rank writes its piece of a checkpoint (docs/scaling.md)\n",
+      d.comm().size(), b.dims[1], b.dims[2], b.owned_n[0], b.owned_n[1], b.owned_n[2], halo, check_every);
+}
+
 /// The end-of-run line of a run on ranks: the root's halo traffic per step and its share of the
 /// run's wall time `wall_s` in the exchange (docs/scaling.md).
 template <class D>

@@ -90,15 +90,7 @@ class SceneRun : public run::RunLoop<SceneRun<T, Rheology>> {
     const index_t liquid0 = s_.flags().count(kLiquid);
     if (!opt_.quiet) {
       this->print_header("free_surface");
-      if (d_) {
-        const parallel::Block& b = d_->block();
-        fmt::print(
-            "MPI: {} ranks, the box cut {} x {} (y x z), the root's block {} x {} x {} owned cells, {} halo layers; "
-            "the stability check every {} steps combines the blocks' scans, the root gathers the state at each "
-            "output, each rank writes its piece of a checkpoint (docs/scaling.md)\n",
-            comm_.size(), b.dims[1], b.dims[2], b.owned_n[0], b.owned_n[1], b.owned_n[2], parallel::kFreeSurfaceHalo,
-            kCheckEvery);
-      }
+      if (d_) run::print_rank_layout(*d_, parallel::kFreeSurfaceHalo, kCheckEvery);
       fmt::print(
           "stability limits (checked every {} steps): Mach {} (the run stops past {}); density excursion "
           "|rho/rho0 - 1| expected below {:.4f} = hydrostatic {:.4f} + Ma^2 {:.4f} (the run stops past {:.2f}); "

@@ -133,24 +133,26 @@ TEST_F(PiecedCheckpoint, BoxReadTakesTheWrappedBox) {
   EXPECT_THROW(io::read_checkpoint(manifest, &cut_x), Error);
 }
 
-TEST_F(PiecedCheckpoint, AMissingPieceIsRefused) {
-  std::filesystem::remove(dir / pieces[1].file);
+/// The message of reading the manifest ("read": it was read).
+std::string refusal(const std::string& manifest) {
   try {
     io::read_checkpoint(manifest);
-    FAIL() << "a manifest with a missing piece was read (HDF5 would have read zeros)";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("step_7.ranks/b.h5 is missing"), std::string::npos) << e.what();
+    return e.what();
   }
+  return "read";
+}
+
+TEST_F(PiecedCheckpoint, AMissingPieceIsRefused) {
+  std::filesystem::remove(dir / pieces[1].file);
+  const std::string why = refusal(manifest);  // HDF5 alone would read zeros
+  EXPECT_NE(why.find("step_7.ranks/b.h5 is missing"), std::string::npos) << why;
 }
 
 TEST_F(PiecedCheckpoint, APieceOfAnotherCheckpointIsRefused) {
   write_piece(pieces[2], "s2");
-  try {
-    io::read_checkpoint(manifest);
-    FAIL() << "a piece of another checkpoint was read";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("belongs to another checkpoint"), std::string::npos) << e.what();
-  }
+  const std::string why = refusal(manifest);
+  EXPECT_NE(why.find("belongs to another checkpoint"), std::string::npos) << why;
 }
 
 TEST_F(PiecedCheckpoint, PiecesThatDoNotTileTheBoxAreRefused) {
