@@ -1,11 +1,13 @@
 /// \brief Moving cells between ranks: the halo exchange of every array of a solver's state, and
-/// the gather (to the root) and scatter (from it) of the owned blocks as global arrays.
+/// the gather of the owned blocks to the root as global arrays.
 ///
 /// What is exchanged is exactly what a checkpoint holds (the solver's visit_state(): populations,
 /// flags, masses, fills, tau, source memory): the state every later step depends on, the
-/// populations of liquid cells only (the rest are scratch). The halo of a rank's box is therefore,
-/// after an exchange, the serial run's state of those cells. Axes are exchanged one after the other (z, then y over the
-/// z halo too), so the edges and corners of the halo come from the diagonal neighbours without messages of their own.
+/// populations of liquid (free surface) or fluid (colour gradient) cells only (the rest are
+/// scratch or never written). The halo of a rank's box is therefore, after an exchange, the
+/// serial run's state of those cells. Axes are exchanged one after the other (z, then y over the
+/// z halo too), so the edges and corners of the halo come from the diagonal neighbours without
+/// messages of their own.
 #pragma once
 
 #include <algorithm>
@@ -62,7 +64,7 @@ class HaloExchange {
   void exchange(Solver& solver) {
     const Grid g = block_.local();
     const std::size_t cells = std::size_t(g.size());
-    auto is_pdf = [&](const char* name) { return solver.halo_sparse(name); };
+    auto sparse = [&](const char* name) { return solver.halo_sparse(name); };
     for (int axis : {2, 1}) {
       if (!block_.cut(axis)) continue;
       const int h = block_.halo[std::size_t(axis)], n = block_.owned_n[std::size_t(axis)];
@@ -71,26 +73,26 @@ class HaloExchange {
       for (int side : {-1, +1}) {
         const int send_lo = side < 0 ? h : n;  // owned layers next to that side
         const int recv_lo = side < 0 ? h + n : 0;
-        // The liquid cells of the layers sent, in order: their populations follow the arrays.
-        liquid_.clear();
+        // The cells of the layers sent that the sparse arrays go for, in order (halo_cell).
+        sparse_cells_.clear();
         for_each_layer_run(g, axis, send_lo, h, [&](index_t first, index_t cells) {
           for (index_t c = first; c < first + cells; ++c)
-            if (solver.halo_cell(c)) liquid_.push_back(c);
+            if (solver.halo_cell(c)) sparse_cells_.push_back(c);
         });
         // The message's size, laid out as it is packed below (the other arrays, then the
         // populations, each from an 8-byte boundary).
         std::size_t bytes = 0;
         for (int pass = 0; pass < 2; ++pass)
           solver.visit_state([&](const char* name, auto* p, std::size_t count) {
-            if (count != cells || is_pdf(name) != (pass == 1)) return;
+            if (count != cells || sparse(name) != (pass == 1)) return;
             const std::size_t e = sizeof(*p);
-            bytes = pad(bytes) + (pass == 1 ? liquid_.size() * e : layer_cells(g, axis, h) * e);
+            bytes = pad(bytes) + (pass == 1 ? sparse_cells_.size() * e : layer_cells(g, axis, h) * e);
           });
         if (send_.size() < bytes) send_.resize(bytes);
         std::size_t at = 0;
         for (int pass = 0; pass < 2; ++pass)
           solver.visit_state([&](const char* name, auto* p, std::size_t count) {
-            if (count != cells || is_pdf(name) != (pass == 1)) return;
+            if (count != cells || sparse(name) != (pass == 1)) return;
             using E = std::remove_pointer_t<decltype(p)>;
             at = pad(at);
             if (pass == 0) {
@@ -101,8 +103,8 @@ class HaloExchange {
               return;
             }
             E* out = reinterpret_cast<E*>(send_.data() + at);  // the buffer is aligned for any E
-            for (std::size_t k = 0; k < liquid_.size(); ++k) out[k] = p[liquid_[k]];
-            at += liquid_.size() * sizeof(E);
+            for (std::size_t k = 0; k < sparse_cells_.size(); ++k) out[k] = p[sparse_cells_[k]];
+            at += sparse_cells_.size() * sizeof(E);
           });
         const int to = block_.neighbour(axis, side), from = block_.neighbour(axis, -side);
         const int tag = 10 + axis * 4 + (side > 0) * 2;
@@ -116,17 +118,17 @@ class HaloExchange {
         std::size_t from_at = 0;
         for (int pass = 0; pass < 2; ++pass) {
           if (pass == 1) {  // the receiver's cells of the sparse arrays, from the flags just received
-            liquid_.clear();
+            sparse_cells_.clear();
             for_each_layer_run(g, axis, recv_lo, h, [&](index_t first, index_t cells) {
               for (index_t c = first; c < first + cells; ++c)
-                if (solver.halo_cell(c)) liquid_.push_back(c);
+                if (solver.halo_cell(c)) sparse_cells_.push_back(c);
             });
           }
           solver.visit_state([&](const char* name, auto* p, std::size_t count) {
-            if (count != cells || is_pdf(name) != (pass == 1)) return;
+            if (count != cells || sparse(name) != (pass == 1)) return;
             using E = std::remove_pointer_t<decltype(p)>;
             from_at = pad(from_at);
-            const std::size_t need = (pass == 0 ? layer_cells(g, axis, h) : liquid_.size()) * sizeof(E);
+            const std::size_t need = (pass == 0 ? layer_cells(g, axis, h) : sparse_cells_.size()) * sizeof(E);
             if (from_at + need > recv_bytes)
               throw Error("halo exchange: a neighbour's message is shorter than its halo");
             if (pass == 0) {
@@ -137,7 +139,7 @@ class HaloExchange {
               return;
             }
             const E* in = reinterpret_cast<const E*>(recv_.data() + from_at);
-            for (std::size_t k = 0; k < liquid_.size(); ++k) p[liquid_[k]] = in[k];
+            for (std::size_t k = 0; k < sparse_cells_.size(); ++k) p[sparse_cells_[k]] = in[k];
             from_at += need;
           });
         }
@@ -165,7 +167,7 @@ class HaloExchange {
   /// through its own type (the buffers come from operator new: aligned for any of them).
   static std::size_t pad(std::size_t at) { return (at + 7) & ~std::size_t(7); }
   std::vector<char> send_, recv_;
-  std::vector<index_t> liquid_;
+  std::vector<index_t> sparse_cells_;
   std::size_t bytes_ = 0;
   long exchanges_ = 0;
   double transfer_s_ = 0;
