@@ -123,6 +123,12 @@ def same_outputs(a, b, what, problems, diagnostics=True):
     same_fields(a, b, what, problems)
 
 
+def different_arrays(a, b):
+    """The arrays of checkpoint a and checkpoint b that are not equal bit for bit, or in one only."""
+    xa, xb = arrays(a), arrays(b)
+    return sorted(k for k in xa.keys() | xb.keys() if k not in xa or k not in xb or not np.array_equal(xa[k], xb[k]))
+
+
 def same_fields(a, b, what, problems):
     if True:
         ca = sorted(p.name for p in (a / "checkpoint").glob("*.h5"))
@@ -131,8 +137,7 @@ def same_fields(a, b, what, problems):
         for name in ca:
             if name not in cb:
                 continue
-            xa, xb = arrays(a / "checkpoint" / name), arrays(b / "checkpoint" / name)
-            bad = [k for k in xa if k not in xb or not np.array_equal(xa[k], xb[k])]
+            bad = different_arrays(a / "checkpoint" / name, b / "checkpoint" / name)
             check(not bad, f"{what}: checkpoint {name}: every array equal bit for bit"
                   f"{' (differ: ' + ', '.join(bad[:5]) + ')' if bad else ''}", problems)
 
@@ -241,11 +246,10 @@ def interrupt():
             if r.returncode == 0:
                 # The newest checkpoint, the run's end: which older ones are kept depends on the
                 # step the signal came at.
-                a = arrays(sorted((serial / "checkpoint").glob("*.h5"))[-1])
-                b = arrays(sorted((cut / "checkpoint").glob("*.h5"))[-1])
-                bad = [k for k in a if k not in b or not np.array_equal(a[k], b[k])]
+                bad = different_arrays(sorted((serial / "checkpoint").glob("*.h5"))[-1],
+                                       sorted((cut / "checkpoint").glob("*.h5"))[-1])
                 differ = f" (differ: {', '.join(bad[:5])})" if bad else ""
-                check(a.keys() == b.keys() and not bad, f"SIGINT to the {to}, restarted: the final checkpoint's "
+                check(not bad, f"SIGINT to the {to}, restarted: the final checkpoint's "
                       f"arrays equal the uninterrupted run's bit for bit{differ}", problems)
     return problems
 
