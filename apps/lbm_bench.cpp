@@ -37,7 +37,7 @@
 #include "lbm/parallel/distributed.hpp"
 #include "lbm/rheology/mu_i.hpp"
 #include "lbm/rheology/newtonian.hpp"
-#include "lbm/run/ranks.hpp"
+#include "lbm/run/free_surface_model.hpp"
 #include "lbm/scene/scene.hpp"
 #include "lbm/solver/colour_gradient_solver.hpp"
 #include "lbm/solver/lattice_solver.hpp"

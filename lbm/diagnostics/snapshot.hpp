@@ -100,12 +100,4 @@ inline std::vector<io::CellArray> lab_frame_arrays(const std::vector<io::CellArr
   return out;
 }
 
-/// The geometry of the whole box's snapshot (SI; the corner of cell (0, 0, 0)).
-inline io::ImageGeometry snapshot_geometry(const Scene& sc) {
-  const Grid& g = sc.setup.grid;
-  const double dx = sc.disc.units.dx;
-  const Vec3 o = scene_position(sc, 0, 0, 0);
-  return io::ImageGeometry{g.nx, g.ny, g.nz, dx, {o.x() - 0.5 * dx, o.y() - 0.5 * dx, o.z() - 0.5 * dx}};
-}
-
 }  // namespace lbm::run

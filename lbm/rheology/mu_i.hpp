@@ -39,7 +39,7 @@ struct MuI {
   /// True if the cell, at this tau, has its inertial number outside the well-posed range.
   template <class T>
   LBM_INLINE bool ill_posed(const CellStress<T>& s, T tau) const {
-    return outside_range(T(d), T(rho_p), T(wp_lo), T(wp_hi), s, tau);
+    return law_ill_posed(*this, s, tau);
   }
 
   /// Each solve is branch-free, so that a loop over cells vectorises (an unselected lane's NaN or
@@ -47,8 +47,7 @@ struct MuI {
   /// it out of the loop.
   template <class T>
   LBM_INLINE T tau(index_t, const CellStress<T>& s, T tau_prev) const {
-    if (solve == TauSolve::kLagged) return tau_lagged(s, tau_prev);
-    return tau_exact(s);
+    return law_tau(*this, s, tau_prev);
   }
   /// The positive root of A x^2 + B x - C = 0, x = 1/(2 tau); unyielded below mu_s P.
   template <class T>

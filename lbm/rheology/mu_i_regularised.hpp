@@ -96,13 +96,12 @@ struct MuIRegularised {
 
   template <class T>
   LBM_INLINE bool ill_posed(const CellStress<T>& s, T tau) const {
-    return outside_range(T(d), T(rho_p), T(wp_lo), T(wp_hi), s, tau);
+    return law_ill_posed(*this, s, tau);
   }
 
   template <class T>
   LBM_INLINE T tau(index_t, const CellStress<T>& s, T tau_prev) const {
-    if (solve == TauSolve::kLagged) return tau_lagged(s, tau_prev);
-    return tau_exact(s);
+    return law_tau(*this, s, tau_prev);
   }
 
   template <class T>

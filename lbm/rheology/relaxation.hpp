@@ -57,6 +57,20 @@ LBM_INLINE bool outside_range(T d, T rho_p, T lo, T hi, const CellStress<T>& s, 
   return (I < lo) | (I > hi);
 }
 
+/// A grain law's (MuI, MuIRegularised) cell outside its well-posed range [law.wp_lo, law.wp_hi] of I.
+template <class Law, class T>
+LBM_INLINE bool law_ill_posed(const Law& law, const CellStress<T>& s, T tau) {
+  return outside_range(T(law.d), T(law.rho_p), T(law.wp_lo), T(law.wp_hi), s, tau);
+}
+
+/// A grain law's tau by the solve it names (law.solve): exact, or from the previous step's tau.
+/// The choice is the same for every cell, so the compiler takes it out of a vectorised loop.
+template <class Law, class T>
+LBM_INLINE T law_tau(const Law& law, const CellStress<T>& s, T tau_prev) {
+  if (law.solve == TauSolve::kLagged) return law.tau_lagged(s, tau_prev);
+  return law.tau_exact(s);
+}
+
 template <class T>
 LBM_INLINE T infinite_tau() {
   return std::numeric_limits<T>::infinity();

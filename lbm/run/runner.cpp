@@ -26,11 +26,13 @@
 #include "lbm/io/vti_writer.hpp"
 #include "lbm/run/checkpoint_files.hpp"
 #include "lbm/run/colour_gradient_run.hpp"
+#include "lbm/run/free_surface_model.hpp"
 #include "lbm/run/machine.hpp"
 #include "lbm/run/ranks.hpp"
 #include "lbm/run/run_loop.hpp"
 #include "lbm/run/scene_geometry.hpp"
 #include "lbm/run/signals.hpp"
+#include "lbm/run/stepper.hpp"
 #include "lbm/run/summary_json.hpp"
 #include "lbm/scene/scene.hpp"
 
@@ -56,86 +58,69 @@ struct Figures {
   std::optional<double> flux_balance;  ///< layer flux / omega (R^2 - r_b^2) / 2 (the bed's kinematic supply)
 };
 
+/// The run of a free-surface scene (run/run_loop.hpp), its steps taken by run/stepper.hpp.
 template <Real T, class Rheology>
-class SceneRun : public run::RunLoop<SceneRun<T, Rheology>> {
-  using Base = run::RunLoop<SceneRun<T, Rheology>>;
+class FreeSurfaceRun : public run::RunLoop<FreeSurfaceRun<T, Rheology>> {
+  using Base = run::RunLoop<FreeSurfaceRun<T, Rheology>>;
   friend Base;
   using Base::checkpoints_, Base::compute_s_, Base::kCheckEvery, Base::outputs_, Base::series_, Base::step_,
-      Base::steady_time_, Base::t0_;
+      Base::steady_time_, Base::sync, Base::t0_, Base::case_, Base::sc_, Base::opt_, Base::u_, Base::ts_,
+      Base::recent_angles_;
 
  public:
-  using Solver = FreeSurfaceSolver<T, TRT, Rheology>;
+  using Model = run::FreeSurfaceModel<T, Rheology>;
+  using Solver = typename Model::Solver;
 
-  SceneRun(const Case& c, const Scene& sc, const RunOptions& o, Rheology rh)
-      : case_(c), sc_(sc), opt_(o), u_(sc.disc.units), s_(sc.setup, TRT{}, rh) {
-    s_.initialise(sc.initial);
-    const std::size_t n = std::size_t(sc.setup.grid.size());
-    shear_.assign(n, T(0)), pressure_.assign(n, T(0));
-    // On ranks the block's initialisation is collective (its sums), as the followers' is: it
-    // comes before a restart the root may refuse, which then stops them (run/ranks.hpp).
-    if (comm_.parallel()) {  // the root of a run on ranks (run/ranks.hpp)
-      d_.emplace(sc.setup, run::rank_block(sc, comm_), comm_, TRT{}, rh);
-      d_->initialise(sc.initial);
-      const std::size_t nl = std::size_t(d_->solver().grid().size());
-      local_shear_.assign(nl, T(0)), local_pressure_.assign(nl, T(0));
-    }
+  FreeSurfaceRun(const Case& c, const Scene& sc, const RunOptions& o, Rheology rh)
+      : Base(c, sc, o), model_{sc, rh}, s_(model_.solver()) {
+    s_.initialise(model_.initial());
+    fields_ = typename Model::Fields(std::size_t(sc.setup.grid.size()));
+    stepper_ = run::choose_stepper(model_, s_, fields_, counts_);
     if (o.restart) this->load_checkpoint(*o.restart, s_);
   }
-
-  /// Runs the scene (exit 4 for an output that cannot be written: run/run_loop.hpp). On ranks,
-  /// the followers start with it and stop with its exit status.
-  int run() {
-    return run::drive_followers(
-        d_ ? &*d_ : nullptr, opt_.restart, [&] { return this->guarded([&] { return run_steps(); }); },
-        [&] { synced_ = step_; });  // s_ holds the checkpoint's (or the initial) state
-  }
-
-  int run_steps() {
-    const Grid& g = s_.grid();
-    const index_t liquid0 = s_.flags().count(kLiquid);
-    if (!opt_.quiet) {
-      this->print_header("free_surface");
-      if (d_) run::print_rank_layout(*d_, parallel::kFreeSurfaceHalo, kCheckEvery);
-      fmt::print(
-          "stability limits (checked every {} steps): Mach {} (the run stops past {}); density excursion "
-          "|rho/rho0 - 1| expected below {:.4f} = hydrostatic {:.4f} + Ma^2 {:.4f} (the run stops past {:.2f}); "
-          "relative mass drift {:.3g}. A run past the Mach or density limit is reported as not sound.\n",
-          kCheckEvery, kMachLimit, kMachStop, density_limit(), sc_.disc.hydrostatic_compression,
-          density_limit() - sc_.disc.hydrostatic_compression, density_stop(), sc_.mass_drift_max);
-      fmt::print("cells {} x {} x {} = {}, liquid {} ({:.1f} %); {} steps, output every {} steps\n", g.nx, g.ny, g.nz,
-                 g.size(), liquid0, 100.0 * liquid0 / g.size(), sc_.steps, sc_.output_every);
-      fmt::print("memory: fields {:.1f} MB (populations {:.1f} MB, two sets); resident now {:.1f} MB, peak {:.1f} MB\n",
-                 field_bytes() / 1e6, 2.0 * s_.populations().bytes() / 1e6, resident_bytes() / 1e6,
-                 peak_resident_bytes() / 1e6);
-    }
-    this->prepare_output(precision());
-    const std::string header =
-        "step,time_s,mass_kg,mass_drift_rel,kinetic_energy_J,max_speed_m_s,max_mach,fraction_tau_min,fraction_tau_max,"
-        "front_m,height_m,surface_velocity_m_s,depth_m,repose_angle_deg,flowing_layer_m,surface_velocity_max_m_s,"
-        "drum_torque_N_m,flux_balance,density_excursion,interface_cells,conversions,flickers,stranded_cells,"
-        "fraction_ill_posed\n";
-    if (const int rc = this->start_and_loop(header, ts_); rc) return rc;
-    if (!opt_.quiet) {
-      const auto& st = stage_times();
-      const double sum =
-          st.walls + st.mass_exchange + st.gas_reconstruction + st.stream_collide + st.conversions + st.active_rows;
-      const double wall = seconds_since(t0_);
-      fmt::print(
-          "time per stage: walls {:.2f} s, mass exchange {:.2f} s, gas reconstruction {:.2f} s, stream-collide {:.2f} "
-          "s, conversions {:.2f} s, active rows {:.2f} s; output and diagnostics {:.2f} s\n",
-          st.walls, st.mass_exchange, st.gas_reconstruction, st.stream_collide, st.conversions, st.active_rows,
-          std::max(0.0, wall - sum));
-      fmt::print(
-          "done: {} steps, {:.4g} s simulated in {:.1f} s wall ({:.2f} MLUPS, {:.2f} MFLUPS); mass drift {:.2e}; "
-          "peak memory {:.1f} MB = {:.2f} x the fields; wrote {}\n",
-          step_, step_ * u_.dt, wall, mlups(step_), mflups(), drift_, peak_resident_bytes() / 1e6,
-          double(peak_resident_bytes()) / double(field_bytes()), opt_.out.string());
-      if (d_) run::print_rank_traffic(*d_, wall);
-    }
-    return 0;
-  }
+  using Base::run;
 
  private:
+  static constexpr const char* kAmbient = "free_surface";
+  std::string series_header() const {
+    return "step,time_s,mass_kg,mass_drift_rel,kinetic_energy_J,max_speed_m_s,max_mach,fraction_tau_min,"
+           "fraction_tau_max,front_m,height_m,surface_velocity_m_s,depth_m,repose_angle_deg,flowing_layer_m,"
+           "surface_velocity_max_m_s,drum_torque_N_m,flux_balance,density_excursion,interface_cells,conversions,"
+           "flickers,stranded_cells,fraction_ill_posed\n";
+  }
+
+  void print_start() const {
+    const Grid& g = s_.grid();
+    const index_t liquid0 = s_.flags().count(kLiquid);
+    fmt::print(
+        "stability limits (checked every {} steps): Mach {} (the run stops past {}); density excursion "
+        "|rho/rho0 - 1| expected below {:.4f} = hydrostatic {:.4f} + Ma^2 {:.4f} (the run stops past {:.2f}); "
+        "relative mass drift {:.3g}. A run past the Mach or density limit is reported as not sound.\n",
+        kCheckEvery, kMachLimit, kMachStop, density_limit(), sc_.disc.hydrostatic_compression,
+        density_limit() - sc_.disc.hydrostatic_compression, density_stop(), sc_.mass_drift_max);
+    fmt::print("cells {} x {} x {} = {}, liquid {} ({:.1f} %); {} steps, output every {} steps\n", g.nx, g.ny, g.nz,
+               g.size(), liquid0, 100.0 * liquid0 / g.size(), sc_.steps, sc_.output_every);
+    fmt::print("memory: fields {:.1f} MB (populations {:.1f} MB, two sets); resident now {:.1f} MB, peak {:.1f} MB\n",
+               field_bytes() / 1e6, 2.0 * s_.populations().bytes() / 1e6, resident_bytes() / 1e6,
+               peak_resident_bytes() / 1e6);
+  }
+
+  void print_done(double wall) const {
+    const auto& st = stage_times();
+    const double sum =
+        st.walls + st.mass_exchange + st.gas_reconstruction + st.stream_collide + st.conversions + st.active_rows;
+    fmt::print(
+        "time per stage: walls {:.2f} s, mass exchange {:.2f} s, gas reconstruction {:.2f} s, stream-collide {:.2f} "
+        "s, conversions {:.2f} s, active rows {:.2f} s; output and diagnostics {:.2f} s\n",
+        st.walls, st.mass_exchange, st.gas_reconstruction, st.stream_collide, st.conversions, st.active_rows,
+        std::max(0.0, wall - sum));
+    fmt::print(
+        "done: {} steps, {:.4g} s simulated in {:.1f} s wall ({:.2f} MLUPS, {:.2f} MFLUPS); mass drift {:.2e}; "
+        "peak memory {:.1f} MB = {:.2f} x the fields; wrote {}\n",
+        step_, step_ * u_.dt, wall, mlups(step_), mflups(), drift_, peak_resident_bytes() / 1e6,
+        double(peak_resident_bytes()) / double(field_bytes()), opt_.out.string());
+  }
+
   static constexpr double kFormatVersion = 1;
   // A sound run stays below the lattice's Mach limit (kMachLimit, units/unit_converter.hpp) and
   // below density_limit(); a run that passes either is reported as not sound (summary.json,
@@ -153,7 +138,7 @@ class SceneRun : public run::RunLoop<SceneRun<T, Rheology>> {
   }
   static constexpr double density_stop() { return 0.9; }
   /// The solver's fields plus this run's per-cell output buffers.
-  std::size_t field_bytes() const { return s_.field_bytes() + (shear_.size() + pressure_.size()) * sizeof(T); }
+  std::size_t field_bytes() const { return s_.field_bytes() + fields_.bytes(); }
   const char* precision() const { return sizeof(T) == 4 ? "float" : "double"; }
 
   /// The run's own numbers in a checkpoint (run/run_loop.hpp write_checkpoint; back in restore_run).
@@ -164,27 +149,12 @@ class SceneRun : public run::RunLoop<SceneRun<T, Rheology>> {
                       {"stranded_max", double(stranded_max_)},
                       {"bulk_mach_max", bulk_mach_max_},
                       {"bulk_excursion_max", bulk_excursion_max_},
-                      {"ill_posed_cells", double(ill_posed_)},
-                      {"updated_cells", double(updated_)},
+                      {"ill_posed_cells", double(counts_.ill_posed)},
+                      {"updated_cells", double(counts_.updated)},
                       {"ill_posed_output_max", ill_posed_output_max_}});
     std::vector<double> ft, fx;
     for (const auto& [t, x] : front_history_) ft.push_back(t), fx.push_back(x);
     c.f64["front_t"] = ft, c.f64["front_x"] = fx;
-  }
-
-  /// The solver's state into the checkpoint at `path`: on ranks each writes its block
-  /// (run/ranks.hpp root_checkpoint).
-  void write_state(const fs::path& path, io::Checkpoint& c) {
-    if (d_) {
-      run::root_checkpoint(*d_, opt_.out, path, c);
-      return;
-    }
-    // Gas and wall cells' slots hold scratch values (rewritten before they are read): cleared,
-    // so that two checkpoints of the same state are bit-identical files' arrays; then every
-    // array is written from the solver's own memory.
-    s_.clear_scratch();
-    run::add_state(c, s_);
-    run::write_serial_checkpoint(path, c);
   }
 
   void restore_run(const io::Checkpoint& c) {
@@ -195,7 +165,8 @@ class SceneRun : public run::RunLoop<SceneRun<T, Rheology>> {
     if (c.numbers.count("bulk_mach_max")) bulk_mach_max_ = c.number("bulk_mach_max");
     if (c.numbers.count("bulk_excursion_max")) bulk_excursion_max_ = c.number("bulk_excursion_max");
     if (c.numbers.count("ill_posed_cells")) {
-      ill_posed_ = std::int64_t(c.number("ill_posed_cells")), updated_ = std::int64_t(c.number("updated_cells"));
+      counts_.ill_posed = std::int64_t(c.number("ill_posed_cells"));
+      counts_.updated = std::int64_t(c.number("updated_cells"));
       ill_posed_output_max_ = c.number("ill_posed_output_max");
     }
     s_.state_loaded(step_);
@@ -207,76 +178,24 @@ class SceneRun : public run::RunLoop<SceneRun<T, Rheology>> {
   double mlups(long steps) const {
     return compute_s_ > 0 ? double(s_.grid().size()) * double(steps) / compute_s_ / 1e6 : 0.0;
   }
-  double mflups() const { return compute_s_ > 0 ? double(updated_) / compute_s_ / 1e6 : 0.0; }
-
-  /// One step (run/run_loop.hpp): the wall's spin-up, and on the last step before an output the
-  /// shear rate and pressure fields.
-  void advance(bool last_of_chunk) {
-    if (d_) {
-      const double speed = run::wall_speed(sc_, step_);
-      const run::RankCommand m{run::RankOp::kStep, last_of_chunk, 0, speed};
-      run::send_command(comm_, m);
-      run::rank_step(*d_, m, local_shear_.data(), local_pressure_.data(), rank_counts_);
-      s_.set_wall_speed(speed);
-      return;
-    }
-    s_.set_wall_speed(run::wall_speed(sc_, step_));
-    if (last_of_chunk) set_field_outputs(true);
-    s_.step();
-    if (last_of_chunk) set_field_outputs(false);
-    updated_ += s_.clips().updated;
-    ill_posed_ += s_.clips().ill_posed;
-    conversions_ += s_.conversions();
-  }
+  double mflups() const { return compute_s_ > 0 ? double(counts_.updated) / compute_s_ / 1e6 : 0.0; }
 
   void record_initial_mass() {
     sync();
     m0_ = s_.total_mass();
   }
 
-  /// On ranks: the whole box's state into s_ (once per step), and the counts of the steps since
-  /// the last sync (run/ranks.hpp).
-  void sync() {
-    if (!d_ || synced_ == step_) return;
-    run::send_command(comm_, {run::RankOp::kSync});
-    const run::RankCounts t = run::rank_sync(*d_, &s_, local_shear_.data(), local_pressure_.data(), shear_.data(),
-                                             pressure_.data(), rank_counts_);
-    updated_ += t.updated;
-    ill_posed_ += t.ill_posed;
-    conversions_ += t.conversions;
-    last_clips_ = t.last_clips;
-    interface_cells_ = t.interface_cells;
-    s_.state_loaded(step_);
-    synced_ = step_;
-  }
   /// The last step's clip counts (on ranks: summed over them, each rank's halo included).
-  const ClipCounts& clips() const { return d_ ? last_clips_ : s_.clips(); }
-  /// Interface cells at the start of the last step.
-  std::size_t interface_cells() const {
-    return d_ ? std::size_t(interface_cells_) : s_.surface().interface_cells.size();
-  }
+  const ClipCounts& clips() const { return counts_.last_clips; }
   /// Seconds per stage (on ranks: the root's own block).
-  const typename Solver::StageTimes& stage_times() const { return d_ ? d_->solver().stage_times() : s_.stage_times(); }
-
-  void set_field_outputs(bool on) {
-    StepOutputs<T> o{};
-    if (on) o.shear_rate = shear_.data(), o.pressure = pressure_.data();
-    s_.set_outputs(o);
-  }
+  const typename Solver::StageTimes& stage_times() const { return stepper_->stepped().stage_times(); }
 
   /// Why the run so far was not sound (empty if it was): the limits it passed.
   std::string unsound() const { return run::unsound_reason(mach_max_, excursion_max_, density_limit(), "density"); }
 
   /// Stability and mass: returns 3 (after writing the diagnostic snapshot and summary) or 0.
   int check(long step) {
-    LiquidScan sc;
-    if (d_ && synced_ != step_) {  // on ranks: the scans of the blocks (run/ranks.hpp), no gather
-      run::send_command(comm_, {run::RankOp::kCheck});
-      sc = run::rank_check(*d_, checked_mass_);
-    } else {
-      checked_mass_ = s_.total_mass();
-      sc = scan_liquid(s_);
-    }
+    const LiquidScan sc = stepper_->check(step_, checked_mass_);
     drift_ = std::abs(checked_mass_ - m0_) / m0_;
     checked_umax_ = sc.umax, checked_stranded_ = sc.stranded;
     last_excursion_ = sc.excursion();
@@ -402,25 +321,15 @@ class SceneRun : public run::RunLoop<SceneRun<T, Rheology>> {
                             sc_.setup.frame.rate(step_)));
   }
 
-  void write_snapshot(long step, const std::string& name, bool series) {
+  /// The whole box's snapshot fields; a drum solved in its own frame turned back into the lab frame.
+  std::vector<io::CellArray> whole_snapshot() const {
     const RotatingFrame& frame = sc_.setup.frame;
-    // On ranks: a piece per rank and a .pvti (run/ranks.hpp); a drum solved in its own frame is
-    // turned back into the lab frame from the gathered whole box instead.
-    if (d_ && series && !frame.active()) {
-      this->add_to_series(step, run::root_snapshot(comm_, name, [&](const std::string& stem) {
-                            return run::rank_snapshot(*d_, sc_, local_shear_.data(), local_pressure_.data(),
-                                                      opt_.out / "vtk", stem);
-                          }));
-      return;
-    }
-    sync();
     const Grid& g = s_.grid();
-    auto arrays = run::snapshot_arrays(s_, shear_.data(), pressure_.data(), sc_, {0, 0, 0}, {g.nx, g.ny, g.nz});
+    auto arrays = model_.snapshot_arrays(s_, fields_, {0, 0, 0}, {g.nx, g.ny, g.nz});
     if (frame.active())
       arrays = run::lab_frame_arrays(arrays, LabFrameMap(g, -frame.cx, -frame.cy, s_.frame_angle()), s_.flags(),
                                      frame.rate(step_) / u_.dt, u_.dx);
-    io::write_vti((opt_.out / "vtk" / name).string(), run::snapshot_geometry(sc_), arrays);
-    if (series) this->add_to_series(step, name);
+    return arrays;
   }
 
   void output(long step) {
@@ -440,18 +349,18 @@ class SceneRun : public run::RunLoop<SceneRun<T, Rheology>> {
     if (sc_.kind == SceneKind::kDrum)  // on the drum's walls about its axis, by the grains (N m)
       torque = s_.wall_load(sc_.centre).torque.z() * sc_.disc.units.rho0 * std::pow(u_.dx, 5) / (u_.dt * u_.dt);
     figures_.torque = torque;
-    const ConversionCounts& cv = conversions_;
+    const ConversionCounts& cv = counts_.conversions;
     ts_ << fmt::format(
         "{},{:.6e},{:.12e},{:.3e},{:.6e},{:.6e},{:.5f},{:.5f},{:.5f},{},{},{},{},{},{},{},{},{},{:.4e},{},{},{},{},"
         "{:.5f}\n",
         step, step * u_.dt, mass * sc_.disc.units.rho0 * std::pow(u_.dx, 3), drift_, ke, u_.velocity_to_si(umax),
         umax * std::sqrt(3.0), cl.fraction_min(), cl.fraction_max(), col(f.front), col(f.height),
         col(f.surface_velocity), col(f.depth), col(f.angle), col(f.layer), col(f.surface_speed_max), col(torque),
-        col(f.flux_balance), last_excursion_, interface_cells(), cv.total() - conversions_out_.total(),
+        col(f.flux_balance), last_excursion_, counts_.interface_cells, cv.total() - conversions_out_.total(),
         cv.flicker - conversions_out_.flicker, checked_stranded_, cl.fraction_ill_posed());
     ill_posed_output_max_ = std::max(ill_posed_output_max_, cl.fraction_ill_posed());
-    conversions_out_ = conversions_;
-    this->end_output(step, ts_);
+    conversions_out_ = counts_.conversions;
+    this->end_output(step);
   }
 
   void progress(long step) {
@@ -504,7 +413,7 @@ class SceneRun : public run::RunLoop<SceneRun<T, Rheology>> {
         "\"conversions\": {}, \"active_rows\": {}}},\n",
         jnum(st.walls), jnum(st.mass_exchange), jnum(st.gas_reconstruction), jnum(st.stream_collide),
         jnum(st.conversions), jnum(st.active_rows));
-    const ConversionCounts& cv = conversions_;
+    const ConversionCounts& cv = counts_.conversions;
     const std::string unsound_because = unsound();
     json += fmt::format(
         "  \"stability\": {{\"sound\": {}, \"unsound_because\": \"{}\", \"checked_every_steps\": {}, \"mach_limit\": "
@@ -526,7 +435,8 @@ class SceneRun : public run::RunLoop<SceneRun<T, Rheology>> {
           "\"ill_posed_fraction_mean\": {}, \"ill_posed_fraction_max_at_outputs\": {}}},\n",
           case_.text("material.model"), jnum(sc_.well_posed.lo),
           std::isinf(sc_.well_posed.hi) ? std::string("null") : jnum(sc_.well_posed.hi),
-          jnum(updated_ > 0 ? double(ill_posed_) / double(updated_) : 0.0), jnum(ill_posed_output_max_));
+          jnum(counts_.updated > 0 ? double(counts_.ill_posed) / double(counts_.updated) : 0.0),
+          jnum(ill_posed_output_max_));
     json += run::summary_lattice(u_, d.tau_min, d.tau_max, mach_max_);
     write_file_atomic(opt_.out / "summary.json", json);
     if (box) {
@@ -542,49 +452,33 @@ class SceneRun : public run::RunLoop<SceneRun<T, Rheology>> {
     }
   }
 
-  const Case& case_;
-  const Scene& sc_;
-  RunOptions opt_;
-  UnitConverter u_;
+  Model model_;
   Solver s_;
-  std::vector<T> shear_, pressure_;
-  std::ofstream ts_;
+  typename Model::Fields fields_;
+  run::StepCounts counts_;
+  std::unique_ptr<run::Stepper<Model>> stepper_;
   std::vector<std::pair<double, double>> front_history_;
   std::optional<DrumSurface> drum_;
-  std::vector<double> recent_angles_;
   Figures figures_;
   double m0_ = 1, drift_ = 0, mach_max_ = 0;
-  std::int64_t updated_ = 0;
-  std::int64_t ill_posed_ = 0;       ///< cell updates outside the law's well-posed range, over the run
-  double ill_posed_output_max_ = 0;  ///< the largest fraction of them at an output step
+  double ill_posed_output_max_ = 0;  ///< the largest fraction of cells outside the well-posed range at an output
   double checked_mass_ = 0, checked_umax_ = 0, excursion_max_ = 0, last_excursion_ = 0, bulk_mach_max_ = 0,
          bulk_excursion_max_ = 0;
   std::int64_t checked_stranded_ = 0, stranded_max_ = 0;
-  ConversionCounts conversions_{}, conversions_out_{};
-  // On MPI ranks (run/ranks.hpp): this rank's block, its output fields, the counts since the
-  // last sync, and the step s_ was last gathered at.
-  const parallel::Communicator& comm_ = parallel::Session::world();
-  std::optional<parallel::Distributed<Solver>> d_;
-  std::vector<T> local_shear_, local_pressure_;
-  run::RankCounts rank_counts_;
-  ClipCounts last_clips_{};
-  std::int64_t interface_cells_ = 0;
-  long synced_ = -1;
+  ConversionCounts conversions_out_{};  ///< the conversions up to the last output
 };
+
+template <Real T, class Rheology>
+int run_rheology(const Case& c, const Scene& sc, const RunOptions& o, Rheology rh) {
+  return run::run_model(run::FreeSurfaceModel<T, Rheology>{sc, rh}, o.restart, o.out,
+                        [&] { return FreeSurfaceRun<T, Rheology>(c, sc, o, rh).run(); });
+}
 
 template <Real T>
 int run_precision(const Case& c, const Scene& sc, const RunOptions& o) {
-  const parallel::Communicator& comm = parallel::Session::world();
-  if (!comm.root()) {
-    if (sc.regularised) return run::follow<T, MuIRegularised>(sc, o.restart, o.out, sc.mu_i_reg);
-    return sc.mu_i ? run::follow<T, MuI>(sc, o.restart, o.out, sc.mu_i_params)
-                   : run::follow<T, Newtonian>(sc, o.restart, o.out, sc.newtonian);
-  }
-  return run::stop_followers_on_error(comm, [&] {
-    if (sc.regularised) return SceneRun<T, MuIRegularised>(c, sc, o, sc.mu_i_reg).run();
-    if (sc.mu_i) return SceneRun<T, MuI>(c, sc, o, sc.mu_i_params).run();
-    return SceneRun<T, Newtonian>(c, sc, o, sc.newtonian).run();
-  });
+  if (sc.regularised) return run_rheology<T>(c, sc, o, sc.mu_i_reg);
+  if (sc.mu_i) return run_rheology<T>(c, sc, o, sc.mu_i_params);
+  return run_rheology<T>(c, sc, o, sc.newtonian);
 }
 
 }  // namespace
