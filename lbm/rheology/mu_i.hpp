@@ -22,6 +22,26 @@
 
 namespace lbm {
 
+/// k = 3 d Q / (rho sqrt(P / rho_p)), so that a cell's inertial number is I = k x, x = 1/(2 tau).
+template <class T>
+LBM_INLINE T inertial_k(double d, double rho_p, const CellStress<T>& s) {
+  return T(3) * T(d) * s.Q / (s.rho * std::sqrt(s.P * T(1.0 / rho_p)));
+}
+
+/// The tau of the positive root x = 1/(2 tau) of A x^2 + B x - C = 0, with
+/// B = P mu_m k - (Q/2)(k - I0) and C = I0 (Q/2 - P mu_s) (a yielded cell: C > 0), in the
+/// cancellation-free form when B > 0; x = num / den, so tau = den / (2 num): one division.
+template <class T>
+LBM_INLINE T quadratic_tau(const CellStress<T>& s, T k, T A, T mu_s, T mu_m, T I0) {
+  const T half_q = T(0.5) * s.Q;
+  const T B = s.P * mu_m * k - half_q * (k - I0);
+  const T C = I0 * (half_q - s.P * mu_s);
+  const T disc = std::sqrt(B * B + T(4) * A * C);
+  const T num = B > T(0) ? T(2) * C : disc - B;
+  const T den = B > T(0) ? B + disc : T(2) * A;
+  return T(0.5) * den / num;
+}
+
 struct MuI {
   static constexpr const char* name = "mu_i";
   double mu_s = 0.39, mu_m = 0.55, I0 = 0.279;
@@ -52,18 +72,9 @@ struct MuI {
   /// The positive root of A x^2 + B x - C = 0, x = 1/(2 tau); unyielded below mu_s P.
   template <class T>
   LBM_INLINE T tau_exact(const CellStress<T>& s) const {
-    const T half_q = T(0.5) * s.Q;
-    const T ms = T(mu_s), mm = T(mu_m), i0 = T(I0);
-    const T sqrt_p = std::sqrt(s.P * T(1.0 / rho_p));
-    const T k = T(3) * T(d) * s.Q / (s.rho * sqrt_p);
-    const T A = half_q * k;
-    const T B = s.P * mm * k - half_q * (k - i0);
-    const T C = i0 * (half_q - s.P * ms);
-    const T disc = std::sqrt(B * B + T(4) * A * C);
-    // x = num / den, so tau = 1 / (2 x) = den / (2 num): one division.
-    const T num = B > T(0) ? T(2) * C : disc - B;
-    const T den = B > T(0) ? B + disc : T(2) * A;
-    return half_q <= s.P * ms ? infinite_tau<T>() : T(0.5) * den / num;
+    const T half_q = T(0.5) * s.Q, k = inertial_k(d, rho_p, s);
+    const T tau = quadratic_tau(s, k, half_q * k, T(mu_s), T(mu_m), T(I0));
+    return half_q <= s.P * T(mu_s) ? infinite_tau<T>() : tau;
   }
   /// The strain rate from the previous tau, then tau from the viscosity.
   template <class T>

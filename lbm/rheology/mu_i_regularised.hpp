@@ -107,17 +107,10 @@ struct MuIRegularised {
   template <class T>
   LBM_INLINE T tau_exact(const CellStress<T>& s) const {
     const T half_q = T(0.5) * s.Q;
-    const T ms = T(mu_s), mm = T(mu_m), i0 = T(I0), in1 = T(I_N1);
-    const T sqrt_p = std::sqrt(s.P * T(1.0 / rho_p));
-    const T k = T(3) * T(d) * s.Q / (s.rho * sqrt_p);
-    // Upper branch: the quadratic, x = num / den.
-    const T A = half_q * k + s.P * T(mu_inf) * k * k;
-    const T B = s.P * mm * k - half_q * (k - i0);
-    const T C = i0 * (half_q - s.P * ms);
-    const T disc = std::sqrt(B * B + T(4) * A * C);
-    const T num = B > T(0) ? T(2) * C : disc - B;
-    const T den = B > T(0) ? B + disc : T(2) * A;
-    const T tau_upper = T(0.5) * den / num;
+    const T ms = T(mu_s), in1 = T(I_N1);
+    const T k = inertial_k(d, rho_p, s);
+    // Upper branch: the quadratic with the mu_inf I^2 term in A.
+    const T tau_upper = quadratic_tau(s, k, half_q * k + s.P * T(mu_inf) * k * k, ms, T(mu_m), T(I0));
     // Lower branch: Newton on the stress ratio m, from the smaller of s (x = 0) and mu(I_N1),
     // both above the root and in the convex range.
     const T ratio = half_q / s.P;
