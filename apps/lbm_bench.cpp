@@ -290,7 +290,7 @@ int main(int argc, char** argv) {
   std::vector<Result> results;
   lbm::MuI mu;
   mu.d = 0.35, mu.rho_p = 1 / 0.6;
-  const lbm::Newtonian newtonian{(0.8 - 0.5) / 3};
+  const lbm::Newtonian newtonian{lbm::nu_from_tau(0.8)};
   if (length == 0) length = size;
   for (const char* p : {"double", "float"}) {
     if (precision != "both" && precision != p) continue;

@@ -10,7 +10,6 @@
 
 #include "lbm/diagnostics/lab_frame.hpp"
 #include "lbm/io/vti_writer.hpp"
-#include "lbm/run/scene_geometry.hpp"
 #include "lbm/scene/scene.hpp"
 
 namespace lbm::run {
@@ -42,7 +41,7 @@ std::vector<io::CellArray> snapshot_arrays(const Solver& s, const T* shear, cons
         p.values.push_back(float(u.pressure_to_si(P)));
         gd.values.push_back(float(u.shear_rate_to_si(rate)));
         const double t = liquid && tau ? double(tau[c]) : 0.5;
-        nu.values.push_back(float(u.viscosity_to_si((t - 0.5) / 3.0)));
+        nu.values.push_back(float(u.viscosity_to_si(nu_from_tau(t))));
         double I = 0;
         if (sc.mu_i && liquid && P > 0) I = sc.mu_i_params.d * rate / std::sqrt(P / sc.mu_i_params.rho_p);
         inr.values.push_back(float(I));

@@ -27,7 +27,7 @@ void colour_gradient_drum(const Case& c, Scene& s) {
   cg.nu_b = u.viscosity_to_lattice(c.real("ambient.nu"));
   const double tau_b = tau_from_nu(cg.nu_b);
   if (tau_b < kFluidTauMin) {
-    const double nu_needed = (kFluidTauMin - 0.5) / 3 * u.dx * u.dx / u.dt;
+    const double nu_needed = nu_from_tau(kFluidTauMin) * u.dx * u.dx / u.dt;
     c.refuse("ambient.nu",
              fmt::format("the fluid's tau = {:.6f} (nu = {:.3g} m2/s at dx = {:.3g} m, dt = {:.3g} s) is below {}, "
                          "the smallest that ran stably in the drum (docs/two-phase.md: 0.506 ran, 0.503 blew up)",

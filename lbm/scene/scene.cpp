@@ -181,7 +181,7 @@ void discretise(const Case& c, Scene& s, const Scales& sc, std::optional<double>
   const bool fast_drum = fast_mu_i_drum(s);
   if (fast_drum && !mach_case) {
     req.cell_reynolds_max = kCellReynoldsAuto;
-    req.nu_floor_lat = (c.real("numerics.tau_min") - 0.5) / 3;
+    req.nu_floor_lat = nu_from_tau(c.real("numerics.tau_min"));
   }
   if (s.colour_gradient) {
     // Lattice density 1 is the ambient fluid's: its sound speed is the lattice's, c_s^2 = 1/3; the
@@ -258,7 +258,7 @@ void viscosity_bound(const Case& c, Scene& s, const Scales& sc, std::optional<do
                            "itself and not only the quasi-static bed",
                            nu_flow, I0, H_p),
                fmt::format("a number >= {:.3g} m2/s (the default 500 caps only the bed)", nu_flow));
-    d.nu_min_lat = (d.tau_min - 0.5) / 3, d.nu_max_lat = (d.tau_max - 0.5) / 3;
+    d.nu_min_lat = nu_from_tau(d.tau_min), d.nu_max_lat = nu_from_tau(d.tau_max);
     const double reynolds = d.u_max_lat / d.nu_min_lat;
     if (fast_drum && reynolds > kCellReynoldsLimit * (1 + 1e-9)) {
       const bool explicit_mach = mach_case.has_value();

@@ -54,7 +54,7 @@ Discretisation derive_discretisation(const DiscretisationRequest& r) {
     throw Error(
         fmt::format("discretisation: Mach number {:.3f} exceeds {}; lower mach_max or u_max", d.mach, kMachLimit));
   if (r.nu_min > 0 && d.tau_min < kTauFloor) {
-    const double nu_needed = (kTauFloor - 0.5) / 3.0 * dx * dx / dt;
+    const double nu_needed = nu_from_tau(kTauFloor) * dx * dx / dt;
     throw Error(fmt::format(
         "discretisation: tau_min = {:.6f} (nu_min = {:.3g} m2/s at dx = {:.3g} m, dt = {:.3g} s) is below {}: the "
         "surface layer would be unstable. Fix: raise nu_min to at least {:.3g} m2/s, or refine the grid "
@@ -62,7 +62,7 @@ Discretisation derive_discretisation(const DiscretisationRequest& r) {
         d.tau_min, r.nu_min, dx, dt, kTauFloor, nu_needed));
   }
   if (r.nu_max > 0 && d.tau_max > r.tau_max_limit) {
-    const double nu_allowed = (r.tau_max_limit - 0.5) / 3.0 * dx * dx / dt;
+    const double nu_allowed = nu_from_tau(r.tau_max_limit) * dx * dx / dt;
     throw Error(fmt::format(
         "discretisation: tau_max = {:.4g} (nu_max = {:.3g} m2/s) exceeds the limit {:.4g}: the bed's Maxwell lag "
         "(tau - 1/2) dt = {:.3g} s would exceed what the run can resolve. Fix: lower nu_max to at most {:.3g} m2/s "

@@ -49,8 +49,10 @@ inline constexpr double kFastFroude = 0.5;
 inline constexpr double kCellReynoldsLimit = 25;
 inline constexpr double kCellReynoldsAuto = kCellReynoldsLimit / 1.5;
 
-/// The lattice viscosity of a relaxation time: nu = c_s^2 (tau - 1/2), c_s^2 = 1/3 (lattice units).
+/// The relaxation time of a lattice viscosity, and back: nu = c_s^2 (tau - 1/2), c_s^2 = 1/3
+/// (lattice units).
 constexpr double tau_from_nu(double nu_lattice) { return 0.5 + 3.0 * nu_lattice; }
+constexpr double nu_from_tau(double tau) { return (tau - 0.5) / 3.0; }
 
 struct UnitConverter {
   double dx = 1, dt = 1, rho0 = 1;  ///< m, s, kg/m^3
