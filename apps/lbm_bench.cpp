@@ -132,7 +132,7 @@ Result bench_drum(int nx, int nz, int repeat) {
       std::nullopt, {fmt::format("numerics.cells_across={}", int(across)), fmt::format("drum.length={:.17g}", nz * dx),
                      std::string("numerics.precision=") + (sizeof(T) == 8 ? "double" : "float")});
   lbm::Scene sc = lbm::build_scene(c);
-  lbm::FreeSurfaceSolver<T, lbm::TRT, lbm::MuI, K> solver(sc.setup, lbm::TRT{}, sc.mu_i_params);
+  lbm::FreeSurfaceSolver<T, lbm::TRT, lbm::MuI, K> solver(sc.setup, lbm::TRT{}, std::get<lbm::MuI>(sc.law));
   solver.initialise(sc.initial);
   const lbm::Grid& g = sc.setup.grid;
   const long cells = long(g.size()), steps = steps_for(cells);
@@ -198,7 +198,8 @@ int bench_distributed(int nx, int nz, int steps, const std::string& json) {
                                      std::string("numerics.precision=") + (sizeof(T) == 8 ? "double" : "float")});
   const lbm::Scene sc = lbm::build_scene(c);
   const par::Block b = lbm::run::rank_block(sc, comm);
-  par::Distributed<lbm::FreeSurfaceSolver<T, lbm::TRT, lbm::MuI>> d(sc.setup, b, comm, lbm::TRT{}, sc.mu_i_params);
+  par::Distributed<lbm::FreeSurfaceSolver<T, lbm::TRT, lbm::MuI>> d(sc.setup, b, comm, lbm::TRT{},
+                                                                    std::get<lbm::MuI>(sc.law));
   d.initialise(sc.initial);
   d.run(std::max(1, steps / 10));  // warm-up
   comm.barrier();

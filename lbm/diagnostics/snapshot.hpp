@@ -26,6 +26,7 @@ std::vector<io::CellArray> snapshot_arrays(const Solver& s, const T* shear, cons
   for (auto* a : {&fill, &p, &inr, &nu, &gd, &flags}) a->values.reserve(cells);
   vel.values.reserve(3 * cells);
   const T* tau = s.tau_field();
+  const MuI grains = sc.mu_i_params();
   const Grid& g = s.grid();
   for (int z = lo[2]; z < lo[2] + n[2]; ++z)
     for (int y = lo[1]; y < lo[1] + n[1]; ++y)
@@ -43,7 +44,7 @@ std::vector<io::CellArray> snapshot_arrays(const Solver& s, const T* shear, cons
         const double t = liquid && tau ? double(tau[c]) : 0.5;
         nu.values.push_back(float(u.viscosity_to_si(nu_from_tau(t))));
         double I = 0;
-        if (sc.mu_i && liquid && P > 0) I = sc.mu_i_params.d * rate / std::sqrt(P / sc.mu_i_params.rho_p);
+        if (sc.mu_i() && liquid && P > 0) I = grains.d * rate / std::sqrt(P / grains.rho_p);
         inr.values.push_back(float(I));
         flags.values.push_back(float(s.flags()[c]));
       }

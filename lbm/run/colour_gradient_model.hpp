@@ -81,7 +81,7 @@ std::vector<io::CellArray> colour_snapshot_arrays(const ColourGradientSolver<T>&
       flags{"flags", 1, {}};
   for (auto* a : {&fill, &phase, &rho, &p, &inr, &nu, &gd, &flags}) a->values.reserve(cells);
   vel.values.reserve(3 * cells);
-  const MuI& mi = sc.cg.grains ? sc.cg.grains->mu_i : sc.mu_i_params;
+  const MuI mi = sc.cg.grains ? sc.cg.grains->mu_i : sc.mu_i_params();
   for (int z = lo[2]; z < lo[2] + n[2]; ++z)
     for (int y = lo[1]; y < lo[1] + n[1]; ++y)
       for (int x = lo[0]; x < lo[0] + n[0]; ++x) {
@@ -99,7 +99,7 @@ std::vector<io::CellArray> colour_snapshot_arrays(const ColourGradientSolver<T>&
         p.values.push_back(float(u.pressure_to_si(P)));
         gd.values.push_back(float(u.shear_rate_to_si(rate)));
         nu.values.push_back(float(wall ? 0.0 : u.viscosity_to_si(double(f.nu[k]))));
-        const double I = sc.mu_i && P > 0 ? mi.d * rate / std::sqrt(P / mi.rho_p) : 0.0;
+        const double I = sc.mu_i() && P > 0 ? mi.d * rate / std::sqrt(P / mi.rho_p) : 0.0;
         inr.values.push_back(float(I));
         flags.values.push_back(float(s.flags()[c]));
       }

@@ -260,10 +260,10 @@ class FreeSurfaceRun : public run::RunLoop<FreeSurfaceRun<T, Rheology>> {
       cause = mach > kMachLimit ? "a speed past the lattice's Mach limit"
                                 : "a pressure wave larger than the compressibility budget (an impact or landing)";
     const std::string fix =
-        sc_.mu_i ? "lower numerics.compressibility or numerics.mach_max (a smaller dt), raise numerics.tau_min, "
-                   "refine numerics.cells_across, or lower numerics.tau_max"
-                 : "raise material.nu (tau closer to 1/2 is less stable), lower numerics.mach_max or "
-                   "numerics.compressibility (a smaller dt), or refine numerics.cells_across";
+        sc_.mu_i() ? "lower numerics.compressibility or numerics.mach_max (a smaller dt), raise numerics.tau_min, "
+                     "refine numerics.cells_across, or lower numerics.tau_max"
+                   : "raise material.nu (tau closer to 1/2 is less stable), lower numerics.mach_max or "
+                     "numerics.compressibility (a smaller dt), or refine numerics.cells_across";
     const std::string msg = fmt::format(
         "numerical instability at step {} (t = {:.5g} s, checked every {} steps): {}{}. Likely cause: {}. Fix: {}",
         step, step * u_.dt, kCheckEvery, why, place, cause, fix);
@@ -429,7 +429,7 @@ class FreeSurfaceRun : public run::RunLoop<FreeSurfaceRun<T, Rheology>> {
         "\"stranded_max\": {}}},\n",
         cv.total(), cv.flicker, jnum(cv.total() > 0 ? double(cv.flicker) / double(cv.total()) : 0.0), cv.isolated,
         stranded_max_);
-    if (sc_.mu_i)
+    if (sc_.mu_i())
       json += fmt::format(
           "  \"well_posedness\": {{\"law\": \"{}\", \"well_posed_I_min\": {}, \"well_posed_I_max\": {}, "
           "\"ill_posed_fraction_mean\": {}, \"ill_posed_fraction_max_at_outputs\": {}}},\n",
@@ -476,9 +476,7 @@ int run_rheology(const Case& c, const Scene& sc, const RunOptions& o, Rheology r
 
 template <Real T>
 int run_precision(const Case& c, const Scene& sc, const RunOptions& o) {
-  if (sc.regularised) return run_rheology<T>(c, sc, o, sc.mu_i_reg);
-  if (sc.mu_i) return run_rheology<T>(c, sc, o, sc.mu_i_params);
-  return run_rheology<T>(c, sc, o, sc.newtonian);
+  return std::visit([&](const auto& law) { return run_rheology<T>(c, sc, o, law); }, sc.law);
 }
 
 }  // namespace

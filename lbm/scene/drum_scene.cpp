@@ -36,9 +36,9 @@ void colour_gradient_drum(const Case& c, Scene& s) {
                          "viscosity grows as the cells across), or a larger numerics.compressibility (a longer dt)",
                          nu_needed));
   }
-  if (s.mu_i) {
+  if (s.mu_i()) {
     GrainRheology gr;
-    gr.mu_i = s.mu_i_params;
+    gr.mu_i = s.mu_i_params();
     gr.mu_i.rho_p = gamma / c.real("material.phi");
     gr.bounds = s.setup.kernel.bounds;
     gr.bounds.tau_min = std::max(gr.bounds.tau_min, 0.5 + 3 * cg.nu_b / gamma);
@@ -46,7 +46,7 @@ void colour_gradient_drum(const Case& c, Scene& s) {
     cg.grains = gr;
     s.disc.tau_min = gr.bounds.tau_min;
   } else {
-    cg.nu_r = s.newtonian.nu;
+    cg.nu_r = std::get<Newtonian>(s.law).nu;
   }
   const double H = s.height;
   s.heavy_compression = 3 * gamma * s.disc.g_lat * H;

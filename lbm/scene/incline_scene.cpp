@@ -16,7 +16,7 @@ Scales incline_scales(const Case& c, const Scene& s, double g, double theta) {
   double &L_ref = r.L_ref, &H = r.H, &u_max = r.u_max, &H_p = r.H_p, &T_s = r.T_s;
   const double h = c.real("scene.depth");
   L_ref = h, H = h, H_p = h, T_s = std::sqrt(h / g);
-  if (s.mu_i) {
+  if (s.mu_i()) {
     if (std::tan(theta) >= mu_m)
       c.refuse("scene.incline_deg",
                fmt::format("tan(theta) = {:.4f} >= mu_m = {}: the layer accelerates for ever (no steady flow)",

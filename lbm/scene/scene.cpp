@@ -18,9 +18,10 @@ using namespace scene_kinds;
 
 namespace {
 
-/// The chosen mu(I) law's well-posed range of I (rheology/well_posedness.hpp), set on the law so
-/// that the kernel counts the cells outside it, and printed at start-up with its other ranges.
-void well_posed_law(const Case& c, Scene& s) {
+/// The grain law of the case, from the Jop-Forterre-Pouliquen parameters `m` (lattice units): its
+/// well-posed range of I (rheology/well_posedness.hpp), set on the law so that the kernel counts the
+/// cells outside it, and printed at start-up with its other ranges.
+void well_posed_law(const Case& c, Scene& s, MuI m) {
   auto describe = [](const std::vector<InertialRange>& ranges) {
     std::string out;
     for (const InertialRange& r : ranges)
@@ -28,11 +29,11 @@ void well_posed_law(const Case& c, Scene& s) {
                          std::isinf(r.hi) ? std::string("infinity") : fmt::format("{:.4g}", r.hi));
     return out.empty() ? std::string("nowhere") : out;
   };
-  if (s.regularised) {
-    MuIRegularised& r = s.mu_i_reg;
-    r.mu_s = s.mu_i_params.mu_s, r.mu_m = s.mu_i_params.mu_m, r.I0 = s.mu_i_params.I0;
+  if (std::holds_alternative<MuIRegularised>(s.law)) {
+    MuIRegularised r;
+    r.mu_s = m.mu_s, r.mu_m = m.mu_m, r.I0 = m.I0;
     r.mu_inf = c.real("material.mu_inf");
-    r.d = s.mu_i_params.d, r.rho_p = s.mu_i_params.rho_p;
+    r.d = m.d, r.rho_p = m.rho_p;
     r = r.derived();
     s.well_posed = main_well_posed_range(r, r.I0);
     r.wp_lo = s.well_posed.lo, r.wp_hi = s.well_posed.hi;
@@ -40,14 +41,15 @@ void well_posed_law(const Case& c, Scene& s) {
         "rheology: partially regularised mu(I) (Barker & Gray 2017): mu = sqrt({} / ln({:.5g} / I)) below I_N1 = "
         "{:.5g}, mu_inf = {}; well posed for {} (Barker et al. 2015)\n",
         MuIRegularised::kAlpha, r.A_minus, r.I_N1, r.mu_inf, describe(well_posed_ranges(r)));
+    s.law = r;
   } else {
-    MuI& m = s.mu_i_params;
     s.well_posed = main_well_posed_range(m, m.I0);
     m.wp_lo = s.well_posed.lo, m.wp_hi = s.well_posed.hi;
     s.description += fmt::format(
         "rheology: mu(I) (Jop, Forterre & Pouliquen 2006), well posed only for {} (Barker et al. 2015); "
         "material.model = \"mu_i_regularised\" is well posed down to I = 0\n",
         describe(well_posed_ranges(m)));
+    s.law = m;
   }
 }
 
@@ -78,6 +80,14 @@ std::function<ColourCell(int, int, int)> colour_gradient_initial(const Scene& sc
     const auto rho = density.densities_at(share(y), p[std::size_t(y)]);
     return ColourCell{rho[0], rho[1], 0, 0, 0};
   };
+}
+
+MuI Scene::mu_i_params() const {
+  if (const auto* m = std::get_if<MuI>(&law)) return *m;
+  MuI m;
+  if (const auto* r = std::get_if<MuIRegularised>(&law))
+    m.mu_s = r->mu_s, m.mu_m = r->mu_m, m.I0 = r->I0, m.d = r->d, m.rho_p = r->rho_p, m.solve = r->solve;
+  return m;
 }
 
 double segment_height(double fraction, double R) {
@@ -111,11 +121,11 @@ void read_models(const Case& c, Scene& s) {
              "the colour-gradient model's curved walls are half-way bounce-back (staircase) with each colour's "
              "moving-wall term; the interpolated wall is built for the free surface only",
              "\"half_way\" with ambient.model = \"colour_gradient\"");
-  s.mu_i = c.text("material.model") != "newtonian";
-  s.regularised = c.text("material.model") == "mu_i_regularised";
+  const std::string model = c.text("material.model");  // the law's parameters: viscosity_bound
+  s.law = model == "newtonian" ? Law(Newtonian{}) : model == "mu_i_regularised" ? Law(MuIRegularised{}) : Law(MuI{});
   s.single_precision = c.text("numerics.precision") == "float";
   const double mu_s = c.real("material.mu_s"), mu_m = c.real("material.mu_m");
-  if (s.mu_i && !(mu_m > mu_s))
+  if (s.mu_i() && !(mu_m > mu_s))
     c.refuse("material.mu_m", fmt::format("mu_m must exceed mu_s = {}", mu_s), fmt::format("a number > {}", mu_s));
 }
 
@@ -166,7 +176,7 @@ std::optional<double> checked_mach_max(const Case& c) {
 }
 
 bool fast_mu_i_drum(const Scene& s) {
-  return s.kind == SceneKind::kDrum && s.froude >= kFastFroude && s.mu_i && !s.colour_gradient;
+  return s.kind == SceneKind::kDrum && s.froude >= kFastFroude && s.mu_i() && !s.colour_gradient;
 }
 
 /// dx and dt from the scales (units/unit_converter.hpp), for the colour gradient against the grains'
@@ -208,14 +218,14 @@ void discretise(const Case& c, Scene& s, const Scales& sc, std::optional<double>
     req.compressibility /= s.density_ratio;
     req.mach_max /= std::sqrt(s.density_ratio);
   }
-  if (!s.mu_i) req.nu_min = req.nu_max = c.real("material.nu");
+  if (!s.mu_i()) req.nu_min = req.nu_max = c.real("material.nu");
   req.tau_max_limit = 1e7;
   try {
     s.disc = derive_discretisation(req);
   } catch (const CaseError&) {
     throw;
   } catch (const Error& e) {
-    throw CaseError(fmt::format("{} (with {}): {}", c.locate(s.mu_i ? "numerics.compressibility" : "material.nu"),
+    throw CaseError(fmt::format("{} (with {}): {}", c.locate(s.mu_i() ? "numerics.compressibility" : "material.nu"),
                                 c.locate("numerics.cells_across"), e.what()));
   }
 }
@@ -230,7 +240,7 @@ void viscosity_bound(const Case& c, Scene& s, const Scales& sc, std::optional<do
   const UnitConverter& u = d.units;
   // The viscosity bound (the creep/elastic-lag window, docs/cases.md): nu_max is carried up to numerics.tau_max, whose
   // default makes the bed's creep rate and its Maxwell lag both small against the scene's time.
-  if (s.mu_i) {
+  if (s.mu_i()) {
     // Creep acts over the whole run, the Maxwell lag against the scene's own time: with T_creep the
     // longer of the two, nu = sqrt(mu_s g H c_s^2 T_s T_creep) makes creep x T_creep = lag / T_s.
     // (A drum's time is 1/omega for both: a steady flow creeps against the wall's own motion.)
@@ -287,13 +297,14 @@ void viscosity_bound(const Case& c, Scene& s, const Scales& sc, std::optional<do
         "bed window: creep rate x {:.4g} s = {:.3g}, Maxwell lag / {:.4g} s = {:.3g} (both << 1 is a "
         "rigid bed; 'auto' tau_max makes them equal)\n",
         T_creep, s.creep_rate_over_omega, T_s, s.lag_times_omega);
-    s.mu_i_params.mu_s = mu_s, s.mu_i_params.mu_m = mu_m, s.mu_i_params.I0 = c.real("material.I0");
-    s.mu_i_params.d = u.length_to_lattice(c.real("material.d"));
-    s.mu_i_params.rho_p = 1.0 / c.real("material.phi");
-    s.description += fmt::format("grain diameter d = {:.4g} cells\n", s.mu_i_params.d);
-    well_posed_law(c, s);
+    MuI m;
+    m.mu_s = mu_s, m.mu_m = mu_m, m.I0 = c.real("material.I0");
+    m.d = u.length_to_lattice(c.real("material.d"));
+    m.rho_p = 1.0 / c.real("material.phi");
+    s.description += fmt::format("grain diameter d = {:.4g} cells\n", m.d);
+    well_posed_law(c, s, m);
   } else {
-    s.newtonian.nu = d.nu_min_lat;
+    s.law = Newtonian{d.nu_min_lat};
   }
 }
 
@@ -374,7 +385,7 @@ void derived_values(Scene& s) {
                {"tau_max", num(d.tau_max)},
                {"nu_max_effective_m2_s", num(u.viscosity_to_si(d.nu_max_lat))},
                {"froude", s.froude >= 0 ? num(s.froude) : "nan"}};
-  if (s.mu_i) s.derived.push_back({"grain_diameter_cells", num(s.mu_i_params.d)});
+  if (s.mu_i()) s.derived.push_back({"grain_diameter_cells", num(s.mu_i_params().d)});
   if (s.colour_gradient) {
     s.derived.push_back({"density_ratio", num(s.density_ratio)});
     s.derived.push_back({"fluid_tau", num(tau_from_nu(s.cg.nu_b))});
@@ -391,7 +402,7 @@ Scene build_scene(const Case& c) {
   const double g = c.real("scene.gravity");
   const int N = int(c.integer("numerics.cells_across"));
   const double theta = c.real("scene.incline_deg") * kPi / 180;
-  const double rho0 = s.mu_i ? c.real("material.phi") * c.real("material.rho_p") : c.real("material.rho");
+  const double rho0 = s.mu_i() ? c.real("material.phi") * c.real("material.rho_p") : c.real("material.rho");
   const Scales sc = kind_scales(c, s, g, N, theta);
   const std::optional<double> mach_case = checked_mach_max(c);
   discretise(c, s, sc, mach_case, rho0, g, N);

@@ -8,6 +8,7 @@
 #include <functional>
 #include <string>
 #include <utility>
+#include <variant>
 #include <vector>
 
 #include "lbm/case/case.hpp"
@@ -26,6 +27,9 @@ namespace lbm {
 inline constexpr double kMaxDensityRatio = 10;
 inline constexpr double kFluidTauMin = 0.505;
 
+/// The material's law (material.model): the free-surface solver is built for one of them.
+using Law = std::variant<Newtonian, MuI, MuIRegularised>;
+
 enum class SceneKind { kDrum, kIncline, kColumnCollapse, kDamBreak, kTank };
 
 struct Scene {
@@ -34,12 +38,13 @@ struct Scene {
   Discretisation disc;
   SolverSetup setup;  ///< grid, walls, gravity and bounds in lattice units
   std::function<LiquidState(int, int, int)> initial;
-  bool mu_i = true;          ///< material.model: a mu(I) law ("mu_i" or "mu_i_regularised") or Newtonian
-  bool regularised = false;  ///< material.model = "mu_i_regularised": mu_i_reg runs
-  MuI mu_i_params;           ///< lattice units; also d and rho_p of the regularised law
-  MuIRegularised mu_i_reg;   ///< lattice units (material.model = "mu_i_regularised")
-  InertialRange well_posed;  ///< the I range the chosen law is well posed in
-  Newtonian newtonian;
+  Law law;                   ///< material.model, in lattice units
+  InertialRange well_posed;  ///< the I range a grain law is well posed in
+  /// A grain law (mu(I), plain or regularised), not a Newtonian fluid.
+  bool mu_i() const { return !std::holds_alternative<Newtonian>(law); }
+  /// The Jop-Forterre-Pouliquen parameters of a grain law (the regularised law's upper branch),
+  /// with its grain diameter and density: the inertial number of the outputs, the colour-gradient grains.
+  MuI mu_i_params() const;
   bool single_precision = false;
 
   /// ambient.model = "colour_gradient" (drum only): the grains are colour R, the ambient fluid

@@ -72,7 +72,7 @@ double wall_speed(const Scene& sc, long k) {
 template <class T>
 Arrays serial_run(const Scene& sc, long steps, double* mass = nullptr) {
   if (!Session::world().root()) return {};
-  Solver<T> s(sc.setup, TRT{}, sc.mu_i_params);
+  Solver<T> s(sc.setup, TRT{}, std::get<lbm::MuI>(sc.law));
   s.initialise(sc.initial);
   for (long k = 0; k < steps; ++k) s.set_wall_speed(wall_speed(sc, k)), s.step();
   if (mass) *mass = s.total_mass();
@@ -101,7 +101,7 @@ template <class T = double>
 std::string compare(const Scene& sc, std::array<int, 3> dims, int width, long steps, double* mass_diff = nullptr) {
   const Communicator& comm = Session::world();
   const Block b = make_block(sc.setup.grid, dims, comm.rank(), width);
-  Distributed<Solver<T>> d(sc.setup, b, comm, TRT{}, sc.mu_i_params);
+  Distributed<Solver<T>> d(sc.setup, b, comm, TRT{}, std::get<lbm::MuI>(sc.law));
   d.initialise(sc.initial);
   for (long k = 0; k < steps; ++k) d.solver().set_wall_speed(wall_speed(sc, k)), d.step();
   const double mass = d.total_mass();
@@ -161,7 +161,7 @@ TEST(Decomposition, CheckpointWrittenOnTwoRanks) {
   ASSERT_EQ(comm.size(), 2) << "written by the 2-rank run (MPI.np2 runs it, the others filter it out)";
   const Scene sc = scene_of(kEndWalls);
   const Block b = make_block(sc.setup.grid, {1, 1, 2}, comm.rank(), kFreeSurfaceHalo);
-  Distributed<Solver<double>> d(sc.setup, b, comm, TRT{}, sc.mu_i_params);
+  Distributed<Solver<double>> d(sc.setup, b, comm, TRT{}, std::get<lbm::MuI>(sc.law));
   d.initialise(sc.initial);
   for (long k = 0; k < kCheckpointStep; ++k) d.solver().set_wall_speed(wall_speed(sc, k)), d.step();
   io::Checkpoint meta;
@@ -193,7 +193,7 @@ TEST(Decomposition, RestartFromTwoRanksIsBitIdentical) {
   const Scene sc = scene_of(kEndWalls);
   for (const auto& dims : splits(sc.setup.grid, comm.size())) {
     const Block b = make_block(sc.setup.grid, dims, comm.rank(), kFreeSurfaceHalo);
-    Distributed<Solver<double>> d(sc.setup, b, comm, TRT{}, sc.mu_i_params);
+    Distributed<Solver<double>> d(sc.setup, b, comm, TRT{}, std::get<lbm::MuI>(sc.law));
     d.initialise(sc.initial);
     const io::Checkpoint c = read_checkpoint(checkpoint_path(), d);
     EXPECT_EQ(c.number("ranks"), 2.0);
