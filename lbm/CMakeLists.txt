@@ -17,7 +17,7 @@ add_library(lbm STATIC
   run/signals.cpp
   run/summary_json.cpp
   run/colour_gradient_run.cpp
-  units/unit_converter.cpp
+  units/discretisation.cpp
   verification/exact_solutions.cpp
   io/vti_writer.cpp
   io/checkpoint.cpp

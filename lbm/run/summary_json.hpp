@@ -7,7 +7,7 @@
 
 #include "lbm/core/types.hpp"
 #include "lbm/diagnostics/drum_regime.hpp"
-#include "lbm/units/unit_converter.hpp"
+#include "lbm/units/discretisation.hpp"
 
 namespace lbm::run {
 

@@ -25,23 +25,17 @@ void colour_gradient_drum(const Case& c, Scene& s) {
   cg.gravity = {0, -s.disc.g_lat, 0};
   cg.rho_r = gamma, cg.rho_b = 1;
   cg.nu_b = u.viscosity_to_lattice(c.real("ambient.nu"));
-  const double tau_b = tau_from_nu(cg.nu_b);
-  if (tau_b < kFluidTauMin) {
-    const double nu_needed = nu_from_tau(kFluidTauMin) * u.dx * u.dx / u.dt;
-    c.refuse("ambient.nu",
-             fmt::format("the fluid's tau = {:.6f} (nu = {:.3g} m2/s at dx = {:.3g} m, dt = {:.3g} s) is below {}, "
-                         "the smallest that ran stably in the drum (docs/two-phase.md: 0.506 ran, 0.503 blew up)",
-                         tau_b, c.real("ambient.nu"), u.dx, u.dt, kFluidTauMin),
-             fmt::format("at least {:.3g} m2/s on this grid; or more numerics.cells_across (the fluid's lattice "
-                         "viscosity grows as the cells across), or a larger numerics.compressibility (a longer dt)",
-                         nu_needed));
+  try {
+    check_fluid_tau(cg.nu_b, c.real("ambient.nu"), u);
+  } catch (const BoundRefusal& e) {
+    c.refuse(e.key, e.why, e.accepted);
   }
   if (s.mu_i()) {
     GrainRheology gr;
     gr.mu_i = s.mu_i_params();
     gr.mu_i.rho_p = gamma / c.real("material.phi");
     gr.bounds = s.setup.kernel.bounds;
-    gr.bounds.tau_min = std::max(gr.bounds.tau_min, 0.5 + 3 * cg.nu_b / gamma);
+    gr.bounds.tau_min = grain_tau_min_in_fluid(gr.bounds.tau_min, cg.nu_b, gamma);
     gr.centre = s.centre;
     cg.grains = gr;
     s.disc.tau_min = gr.bounds.tau_min;
@@ -55,7 +49,8 @@ void colour_gradient_drum(const Case& c, Scene& s) {
       "ambient: colour gradient, fluid {:.4g} kg/m3 and {:.4g} m2/s (tau {:.5f}); density ratio grains/fluid {:.4g}; "
       "the grains' sound speed c_s / {:.4g}: their hydrostatic compression 3 gamma g_lat H = {:.4f}, Mach {:.4f}; "
       "walls half-way\n",
-      c.real("ambient.rho"), c.real("ambient.nu"), tau_b, gamma, std::sqrt(gamma), s.heavy_compression, s.heavy_mach);
+      c.real("ambient.rho"), c.real("ambient.nu"), tau_from_nu(cg.nu_b), gamma, std::sqrt(gamma), s.heavy_compression,
+      s.heavy_mach);
 }
 
 }  // namespace

@@ -241,51 +241,22 @@ void viscosity_bound(const Case& c, Scene& s, const Scales& sc, std::optional<do
   // The viscosity bound (the creep/elastic-lag window, docs/cases.md): nu_max is carried up to numerics.tau_max, whose
   // default makes the bed's creep rate and its Maxwell lag both small against the scene's time.
   if (s.mu_i()) {
-    // Creep acts over the whole run, the Maxwell lag against the scene's own time: with T_creep the
-    // longer of the two, nu = sqrt(mu_s g H c_s^2 T_s T_creep) makes creep x T_creep = lag / T_s.
-    // (A drum's time is 1/omega for both: a steady flow creeps against the wall's own motion.)
-    const double cs2_si = std::pow(u.dx / u.dt, 2) / 3.0;
-    const double T_creep = s.kind == SceneKind::kDrum ? T_s : std::max(T_s, c.real("run.end_time"));
-    const double nu_window = std::sqrt(mu_s * g * H_p * cs2_si * T_s * T_creep);
-    const double tau_window = tau_from_nu(u.viscosity_to_lattice(nu_window));
-    const auto tau_case = c.real_or_auto("numerics.tau_max");
-    const double tau_cap = tau_case.value_or(tau_window);
-    s.nu_max_requested_lat = u.viscosity_to_lattice(c.real("material.nu_max"));
-    d.tau_min = c.real("numerics.tau_min");
-    d.tau_max = std::min(tau_cap, tau_from_nu(s.nu_max_requested_lat));
-    if (d.tau_max <= d.tau_min)
-      c.refuse(tau_case ? "numerics.tau_max" : "material.nu_max",
-               fmt::format("tau_max = {:.4g} is not above tau_min = {}", d.tau_max, d.tau_min),
-               "a larger nu_max or tau_max");
-    // The bound may cap only the quasi-static bed, never the flowing layer: mu(I) at I = I0 under
-    // the bed's depth, nu = mu(I0) d sqrt(phi g H_p) / (phi I0), must lie below it.
-    const double phi = c.real("material.phi"), I0 = c.real("material.I0");
-    const double nu_flow = 0.5 * (mu_s + mu_m) * c.real("material.d") * std::sqrt(phi * g * H_p) / (phi * I0);
-    if (c.real("material.nu_max") < nu_flow)
-      c.refuse("material.nu_max",
-               fmt::format("below the viscosity the flow needs: mu(I) gives {:.3g} m2/s in a layer flowing at "
-                           "I = I0 = {} under the bed's depth {:.3g} m, so the bound would cap the flowing layer "
-                           "itself and not only the quasi-static bed",
-                           nu_flow, I0, H_p),
-               fmt::format("a number >= {:.3g} m2/s (the default 500 caps only the bed)", nu_flow));
-    d.nu_min_lat = nu_from_tau(d.tau_min), d.nu_max_lat = nu_from_tau(d.tau_max);
-    const double reynolds = d.u_max_lat / d.nu_min_lat;
-    if (fast_drum && reynolds > kCellReynoldsLimit * (1 + 1e-9)) {
-      const bool explicit_mach = mach_case.has_value();
-      c.refuse(explicit_mach ? "numerics.mach_max" : "numerics.tau_min",
-               fmt::format("the wall layer's cell Reynolds number u_wall / nu_min = {:.3g} in lattice units (the wall "
-                           "speed {:.4g} against the viscosity floor of tau_min = {}) passes {}: drums this fast (Fr "
-                           "{:.3g} >= {}) blew up from about 35 in the stability ensembles (docs/stability.md)",
-                           reynolds, d.u_max_lat, d.tau_min, kCellReynoldsLimit, s.froude, kFastFroude),
-               fmt::format("{}numerics.tau_min = {:.4g} or more",
-                           explicit_mach ? fmt::format("numerics.mach_max = {:.4g} or less (or \"auto\"), or ",
-                                                       d.mach * kCellReynoldsLimit / reynolds)
-                                         : "",
-                           tau_from_nu(d.u_max_lat / kCellReynoldsLimit)));
+    GrainBoundsRequest r;
+    r.mu_s = mu_s, r.mu_m = mu_m, r.I0 = c.real("material.I0"), r.d = c.real("material.d");
+    r.phi = c.real("material.phi"), r.gravity = g, r.bed_depth = H_p, r.scene_time = T_s;
+    r.creep_time = s.kind == SceneKind::kDrum ? T_s : std::max(T_s, c.real("run.end_time"));
+    r.tau_min = c.real("numerics.tau_min"), r.tau_max = c.real_or_auto("numerics.tau_max");
+    r.nu_max = c.real("material.nu_max");
+    r.fast_drum = fast_drum, r.explicit_mach = mach_case.has_value();
+    GrainBounds b;
+    try {
+      b = derive_grain_bounds(r, d);
+    } catch (const BoundRefusal& e) {
+      c.refuse(e.key, e.why, e.accepted);
     }
-    const double nu_eff = u.viscosity_to_si(d.nu_max_lat);
-    s.creep_rate_over_omega = mu_s * g * H_p / nu_eff * T_creep;
-    s.lag_times_omega = nu_eff / cs2_si / T_s;
+    s.nu_max_requested_lat = b.nu_max_requested_lat;
+    const double T_creep = r.creep_time, nu_eff = b.nu_effective;
+    s.creep_rate_over_omega = b.creep_rate_over_omega, s.lag_times_omega = b.lag_times_omega;
     s.description += fmt::format(
         "viscosity bound: material.nu_max = {:.4g} m2/s is carried up to tau_max = {:.5g} (nu = {:.4g} m2/s{})\n",
         c.real("material.nu_max"), d.tau_max, nu_eff,

@@ -17,15 +17,9 @@
 #include "lbm/rheology/newtonian.hpp"
 #include "lbm/solver/colour_gradient_setup.hpp"
 #include "lbm/solver/solver_setup.hpp"
-#include "lbm/units/unit_converter.hpp"
+#include "lbm/units/discretisation.hpp"
 
 namespace lbm {
-
-/// The largest density ratio (grains' bulk / fluid) and the smallest fluid tau the colour-gradient
-/// drum accepts (docs/two-phase.md, the stability scan: 10 has the longest record, 20 ran half a
-/// revolution, 30 blew up; tau 0.506 ran, 0.503 blew up): the set-up refuses beyond.
-inline constexpr double kMaxDensityRatio = 10;
-inline constexpr double kFluidTauMin = 0.505;
 
 /// The material's law (material.model): the free-surface solver is built for one of them.
 using Law = std::variant<Newtonian, MuI, MuIRegularised>;

@@ -1,4 +1,4 @@
-#include "lbm/units/unit_converter.hpp"
+#include "lbm/units/discretisation.hpp"
 
 #include <fmt/format.h>
 
@@ -70,6 +70,68 @@ Discretisation derive_discretisation(const DiscretisationRequest& r) {
         d.tau_max, r.nu_max, r.tau_max_limit, (d.tau_max - 0.5) * dt, nu_allowed));
   }
   return d;
+}
+
+GrainBounds derive_grain_bounds(const GrainBoundsRequest& r, Discretisation& d) {
+  const UnitConverter& u = d.units;
+  GrainBounds b;
+  // Creep acts over creep_time, the Maxwell lag against the scene's own time: nu = sqrt(mu_s g H
+  // c_s^2 T_s T_creep) makes creep x T_creep = lag / T_s. (A drum's time is 1/omega for both: a
+  // steady flow creeps against the wall's own motion.)
+  const double cs2_si = std::pow(u.dx / u.dt, 2) / 3.0;
+  const double nu_window = std::sqrt(r.mu_s * r.gravity * r.bed_depth * cs2_si * r.scene_time * r.creep_time);
+  const double tau_window = tau_from_nu(u.viscosity_to_lattice(nu_window));
+  const double tau_cap = r.tau_max.value_or(tau_window);
+  b.nu_max_requested_lat = u.viscosity_to_lattice(r.nu_max);
+  d.tau_min = r.tau_min;
+  d.tau_max = std::min(tau_cap, tau_from_nu(b.nu_max_requested_lat));
+  if (d.tau_max <= d.tau_min)
+    throw BoundRefusal(r.tau_max ? "numerics.tau_max" : "material.nu_max",
+                       fmt::format("tau_max = {:.4g} is not above tau_min = {}", d.tau_max, d.tau_min),
+                       "a larger nu_max or tau_max");
+  // The bound may cap only the quasi-static bed, never the flowing layer: mu(I) at I = I0 under
+  // the bed's depth, nu = mu(I0) d sqrt(phi g H_p) / (phi I0), must lie below it.
+  const double nu_flow = 0.5 * (r.mu_s + r.mu_m) * r.d * std::sqrt(r.phi * r.gravity * r.bed_depth) / (r.phi * r.I0);
+  if (r.nu_max < nu_flow)
+    throw BoundRefusal("material.nu_max",
+                       fmt::format("below the viscosity the flow needs: mu(I) gives {:.3g} m2/s in a layer flowing at "
+                                   "I = I0 = {} under the bed's depth {:.3g} m, so the bound would cap the flowing "
+                                   "layer itself and not only the quasi-static bed",
+                                   nu_flow, r.I0, r.bed_depth),
+                       fmt::format("a number >= {:.3g} m2/s (the default 500 caps only the bed)", nu_flow));
+  d.nu_min_lat = nu_from_tau(d.tau_min), d.nu_max_lat = nu_from_tau(d.tau_max);
+  const double reynolds = d.u_max_lat / d.nu_min_lat;
+  if (r.fast_drum && reynolds > kCellReynoldsLimit * (1 + 1e-9))
+    throw BoundRefusal(
+        r.explicit_mach ? "numerics.mach_max" : "numerics.tau_min",
+        fmt::format("the wall layer's cell Reynolds number u_wall / nu_min = {:.3g} in lattice units (the wall "
+                    "speed {:.4g} against the viscosity floor of tau_min = {}) passes {}: drums this fast (Fr "
+                    "{:.3g} >= {}) blew up from about 35 in the stability ensembles (docs/stability.md)",
+                    reynolds, d.u_max_lat, d.tau_min, kCellReynoldsLimit, d.froude, kFastFroude),
+        fmt::format("{}numerics.tau_min = {:.4g} or more",
+                    r.explicit_mach ? fmt::format("numerics.mach_max = {:.4g} or less (or \"auto\"), or ",
+                                                  d.mach * kCellReynoldsLimit / reynolds)
+                                    : "",
+                    tau_from_nu(d.u_max_lat / kCellReynoldsLimit)));
+  b.nu_effective = u.viscosity_to_si(d.nu_max_lat);
+  b.creep_rate_over_omega = r.mu_s * r.gravity * r.bed_depth / b.nu_effective * r.creep_time;
+  b.lag_times_omega = b.nu_effective / cs2_si / r.scene_time;
+  return b;
+}
+
+void check_fluid_tau(double nu_lat, double nu_si, const UnitConverter& u) {
+  const double tau = tau_from_nu(nu_lat);
+  if (tau >= kFluidTauMin) return;
+  const double nu_needed = nu_from_tau(kFluidTauMin) * u.dx * u.dx / u.dt;
+  throw BoundRefusal("ambient.nu",
+                     fmt::format("the fluid's tau = {:.6f} (nu = {:.3g} m2/s at dx = {:.3g} m, dt = {:.3g} s) is below "
+                                 "{}, the smallest that ran stably in the drum (docs/two-phase.md: 0.506 ran, 0.503 "
+                                 "blew up)",
+                                 tau, nu_si, u.dx, u.dt, kFluidTauMin),
+                     fmt::format("at least {:.3g} m2/s on this grid; or more numerics.cells_across (the fluid's "
+                                 "lattice viscosity grows as the cells across), or a larger numerics.compressibility "
+                                 "(a longer dt)",
+                                 nu_needed));
 }
 
 std::string Discretisation::table() const {
