@@ -81,7 +81,7 @@ std::vector<io::CellArray> colour_snapshot_arrays(const ColourGradientSolver<T>&
       flags{"flags", 1, {}};
   for (auto* a : {&fill, &phase, &rho, &p, &inr, &nu, &gd, &flags}) a->values.reserve(cells);
   vel.values.reserve(3 * cells);
-  const MuI mi = sc.cg.grains ? sc.cg.grains->mu_i : sc.mu_i_params();
+  const MuI mi = sc.colour().setup.grains ? sc.colour().setup.grains->mu_i : sc.mu_i_params();
   for (int z = lo[2]; z < lo[2] + n[2]; ++z)
     for (int y = lo[1]; y < lo[1] + n[1]; ++y)
       for (int x = lo[0]; x < lo[0] + n[0]; ++x) {
@@ -119,13 +119,13 @@ struct ColourGradientModel {
 
   const Scene& sc;
 
-  Solver solver() const { return Solver(sc.cg); }
+  Solver solver() const { return Solver(sc.colour().setup); }
   /// This rank's block: the split of y and z with the smallest cut, even cuts (every fluid cell
   /// of this model costs the same).
   parallel::Distributed<Solver> distributed(const parallel::Communicator& c) const {
-    const parallel::Block b =
-        parallel::make_block(sc.cg.grid, parallel::choose_dims(sc.cg.grid, c.size(), kHalo), c.rank(), kHalo);
-    return parallel::Distributed<Solver>(sc.cg, b, c);
+    const parallel::Block b = parallel::make_block(
+        sc.colour().setup.grid, parallel::choose_dims(sc.colour().setup.grid, c.size(), kHalo), c.rank(), kHalo);
+    return parallel::Distributed<Solver>(sc.colour().setup, b, c);
   }
   /// A flat bed of grains below fill_level, the fluid above, in hydrostatic balance (scene.hpp).
   auto initial() const { return colour_gradient_initial(sc); }

@@ -77,7 +77,9 @@ class ColourGradientRun : public run::RunLoop<ColourGradientRun<T>> {
   static constexpr double kMachStop = 1.0;
   static constexpr double kExcursionStop = 0.9;
   /// The grains' hydrostatic compression plus their Ma^2 (at least 1e-4), as the free-surface run's.
-  double excursion_limit() const { return sc_.heavy_compression + std::max(sc_.heavy_mach * sc_.heavy_mach, 1e-4); }
+  double excursion_limit() const {
+    return sc_.colour().heavy_compression + std::max(sc_.colour().heavy_mach * sc_.colour().heavy_mach, 1e-4);
+  }
   std::string unsound() const { return run::unsound_reason(mach_max_, excursion_max_, excursion_limit(), "pressure"); }
   std::string series_header() const { return kHeader; }
   static constexpr const char* kHeader =
@@ -169,15 +171,16 @@ class ColourGradientRun : public run::RunLoop<ColourGradientRun<T>> {
 
   void measure() {
     const GrainPhaseView<T> view(s_);
-    drum_ = drum_surface(view, sc_.centre, sc_.radius, sc_.omega);
+    drum_ = drum_surface(view, sc_.drum().centre, sc_.drum().radius, sc_.drum().omega);
     if (drum_) {
-      recent_angles_.push_back((sc_.omega >= 0 ? 1 : -1) * drum_->angle_deg);
+      recent_angles_.push_back((sc_.drum().omega >= 0 ? 1 : -1) * drum_->angle_deg);
       this->keep_recent_angles();
     }
-    if (sc_.omega != 0) regime_ = drum_regime(view, sc_.centre, sc_.radius, sc_.omega, drum_, recent_angles_);
+    if (sc_.drum().omega != 0)
+      regime_ = drum_regime(view, sc_.drum().centre, sc_.drum().radius, sc_.drum().omega, drum_, recent_angles_);
   }
   std::optional<double> angle() const {
-    return drum_ ? std::optional<double>((sc_.omega >= 0 ? 1 : -1) * drum_->angle_deg) : std::nullopt;
+    return drum_ ? std::optional<double>((sc_.drum().omega >= 0 ? 1 : -1) * drum_->angle_deg) : std::nullopt;
   }
   std::optional<double> layer() const {
     return drum_ && drum_->layer > 0 ? std::optional<double>(u_.dx * drum_->layer) : std::nullopt;
@@ -208,7 +211,7 @@ class ColourGradientRun : public run::RunLoop<ColourGradientRun<T>> {
     const std::string line = fmt::format(
         "t {:.4g} s ({:.3f} rev) | step {}/{} | {:.2f} MLUPS | ETA {:.0f} s | Ma {:.4f} | mass drift grains {:.1e} "
         "fluid {:.1e}{}",
-        step * u_.dt, step * std::abs(sc_.omega) / (2 * std::numbers::pi), step, sc_.steps, mlups(),
+        step * u_.dt, step * std::abs(sc_.drum().omega) / (2 * std::numbers::pi), step, sc_.steps, mlups(),
         frac > 0 ? wall * (1 - frac) / frac : 0.0, mach_max_, drift_[0], drift_[1], extra);
     this->print_progress(line, step);
   }
@@ -265,9 +268,9 @@ class ColourGradientRun : public run::RunLoop<ColourGradientRun<T>> {
         "\"density_ratio\": {}, \"fluid_tau\": {}, \"grain_mach\": {}, \"grain_hydrostatic_compression\": {}, "
         "\"grain_mass_drift_rel\": {}, \"fluid_mass_drift_rel\": {}, \"grain_cells_at_tau_min\": {}, "
         "\"grain_cells_at_tau_max\": {}, \"unyielded_grain_cells\": {}, \"wall\": \"half_way\"}},\n",
-        jnum(case_.real("ambient.rho")), jnum(case_.real("ambient.nu")), jnum(sc_.density_ratio),
-        jnum(tau_from_nu(sc_.cg.nu_b)), jnum(sc_.heavy_mach), jnum(sc_.heavy_compression), jnum(drift_[0]),
-        jnum(drift_[1]), cl.at_min, cl.at_max, cl.unyielded);
+        jnum(case_.real("ambient.rho")), jnum(case_.real("ambient.nu")), jnum(sc_.colour().density_ratio),
+        jnum(tau_from_nu(sc_.colour().setup.nu_b)), jnum(sc_.colour().heavy_mach), jnum(sc_.colour().heavy_compression),
+        jnum(drift_[0]), jnum(drift_[1]), cl.at_min, cl.at_max, cl.unyielded);
     json += run::summary_lattice(u_, d.tau_min, d.tau_max, mach_max_);
     write_file_atomic(opt_.out / "summary.json", json);
   }

@@ -371,13 +371,13 @@ class RunLoop {
   }
 
   /// Steps in a quarter revolution of the drum, and outputs in it (at least 4).
-  double quarter_revolution_steps() const { return 0.5 * std::numbers::pi / std::abs(sc_.omega); }
+  double quarter_revolution_steps() const { return 0.5 * std::numbers::pi / std::abs(sc_.omega()); }
   std::size_t quarter_revolution_outputs() const {
     return std::size_t(std::max(4.0, std::ceil(quarter_revolution_steps() / sc_.output_steps)));
   }
   /// Keeps the angles of the last quarter revolution (or of the last 8 outputs).
   void keep_recent_angles() {
-    const std::size_t window = sc_.omega != 0 ? quarter_revolution_outputs() : 8;
+    const std::size_t window = sc_.omega() != 0 ? quarter_revolution_outputs() : 8;
     while (recent_angles_.size() > window) recent_angles_.erase(recent_angles_.begin());
   }
   /// Steady: the angle of repose over the last quarter revolution (at least 4 outputs) swings by

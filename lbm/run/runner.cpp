@@ -280,7 +280,7 @@ class FreeSurfaceRun : public run::RunLoop<FreeSurfaceRun<T, Rheology>> {
       case SceneKind::kTank: {
         const auto h = column_heights(s_);
         f.height = u_.dx * *std::max_element(h.begin(), h.end());
-        if (sc_.kind != SceneKind::kTank) f.front = u_.dx * front_extent(s_) / (sc_.symmetric ? 2 : 1);
+        if (sc_.kind != SceneKind::kTank) f.front = u_.dx * front_extent(s_) / (sc_.box().symmetric ? 2 : 1);
         break;
       }
       case SceneKind::kIncline: {
@@ -296,16 +296,17 @@ class FreeSurfaceRun : public run::RunLoop<FreeSurfaceRun<T, Rheology>> {
       }
       case SceneKind::kDrum:
         in_lab_frame([&](const auto& v) {
-          drum_ = drum_surface(v, sc_.centre, sc_.radius, sc_.omega);
+          drum_ = drum_surface(v, sc_.drum().centre, sc_.drum().radius, sc_.drum().omega);
           if (drum_) {
-            f.angle = (sc_.omega >= 0 ? 1 : -1) * drum_->angle_deg;
+            f.angle = (sc_.drum().omega >= 0 ? 1 : -1) * drum_->angle_deg;
             f.layer = drum_->layer > 0 ? std::optional<double>(u_.dx * drum_->layer) : std::nullopt;
             f.surface_speed_max = u_.velocity_to_si(drum_->surface_speed);
             if (drum_->rigid_bed_flux > 0) f.flux_balance = drum_->layer_flux / drum_->rigid_bed_flux;
             recent_angles_.push_back(*f.angle);
           }
           this->keep_recent_angles();
-          if (sc_.omega != 0) f.regime = drum_regime(v, sc_.centre, sc_.radius, sc_.omega, drum_, recent_angles_);
+          if (sc_.drum().omega != 0)
+            f.regime = drum_regime(v, sc_.drum().centre, sc_.drum().radius, sc_.drum().omega, drum_, recent_angles_);
         });
         break;
     }
@@ -347,7 +348,7 @@ class FreeSurfaceRun : public run::RunLoop<FreeSurfaceRun<T, Rheology>> {
     auto col = [](const std::optional<double>& v) { return v ? fmt::format("{:.6e}", *v) : std::string(); };
     std::optional<double> torque;
     if (sc_.kind == SceneKind::kDrum)  // on the drum's walls about its axis, by the grains (N m)
-      torque = s_.wall_load(sc_.centre).torque.z() * sc_.disc.units.rho0 * std::pow(u_.dx, 5) / (u_.dt * u_.dt);
+      torque = s_.wall_load(sc_.drum().centre).torque.z() * sc_.disc.units.rho0 * std::pow(u_.dx, 5) / (u_.dt * u_.dt);
     figures_.torque = torque;
     const ConversionCounts& cv = counts_.conversions;
     ts_ << fmt::format(
@@ -373,8 +374,7 @@ class FreeSurfaceRun : public run::RunLoop<FreeSurfaceRun<T, Rheology>> {
     if (figures_.front) extra += fmt::format(" | front {:.4g} m", *figures_.front);
     if (figures_.surface_velocity) extra += fmt::format(" | surface u {:.4g} m/s", *figures_.surface_velocity);
     std::string rev;
-    if (sc_.kind == SceneKind::kDrum && sc_.omega != 0)
-      rev = fmt::format(" ({:.3f} rev)", step * std::abs(sc_.omega) / (2 * std::numbers::pi));
+    if (sc_.omega() != 0) rev = fmt::format(" ({:.3f} rev)", step * std::abs(sc_.omega()) / (2 * std::numbers::pi));
     const ClipCounts& cl = clips();
     const std::string line = fmt::format(
         "t {:.4g} s{} | step {}/{} | {:.2f} MLUPS {:.2f} MFLUPS | ETA {:.0f} s | Ma {:.4f} | mass drift {:.1e} | at "
@@ -443,8 +443,8 @@ class FreeSurfaceRun : public run::RunLoop<FreeSurfaceRun<T, Rheology>> {
       const auto h = column_heights(s_);
       std::string prof = "x_m,height_m\n";
       for (int x = 1; x < s_.grid().nx - 1; ++x)
-        if (x > sc_.back_wall_x)
-          prof += fmt::format("{:.6e},{:.6e}\n", (x - sc_.back_wall_x) * u_.dx, h[std::size_t(x)] * u_.dx);
+        if (x > sc_.box().back_wall_x)
+          prof += fmt::format("{:.6e},{:.6e}\n", (x - sc_.box().back_wall_x) * u_.dx, h[std::size_t(x)] * u_.dx);
       write_file_atomic(opt_.out / "deposit_profile.csv", prof);
       std::string fr = "time_s,front_m\n";
       for (const auto& [t, x] : front_history_) fr += fmt::format("{:.6e},{:.6e}\n", t, x);
@@ -487,16 +487,16 @@ int run_scene(const Case& c, const Scene& sc, const RunOptions& o) {
   const parallel::Communicator& world = parallel::Session::world();
   if (world.parallel()) {
     // Every rank refuses alike, before anything is written or sent.
-    const int halo = sc.colour_gradient ? parallel::kColourGradientHalo : parallel::kFreeSurfaceHalo;
+    const int halo = sc.colour_gradient() ? parallel::kColourGradientHalo : parallel::kFreeSurfaceHalo;
     try {
       (void)parallel::choose_dims(sc.setup.grid, world.size(), halo);
     } catch (const Error& e) {
       throw CaseError(std::string(e.what()) + "; the " +
-                      (sc.colour_gradient ? "colour-gradient model" : "free surface") + " needs " +
+                      (sc.colour_gradient() ? "colour-gradient model" : "free surface") + " needs " +
                       std::to_string(halo) + " halo layers on every cut side (docs/scaling.md)");
     }
   }
-  if (sc.colour_gradient) return run_colour_gradient(c, sc, o);
+  if (sc.colour_gradient()) return run_colour_gradient(c, sc, o);
   return sc.single_precision ? run_precision<float>(c, sc, o) : run_precision<double>(c, sc, o);
 }
 

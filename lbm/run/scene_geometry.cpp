@@ -3,14 +3,23 @@
 #include <array>
 #include <cmath>
 #include <numbers>
+#include <type_traits>
+#include <variant>
 
 namespace lbm::run {
 
 Vec3 scene_position(const Scene& sc, int x, int y, int z) {
-  const bool drum = sc.kind == SceneKind::kDrum;
-  const double ox = drum ? sc.centre.x() : sc.back_wall_x - 0.5, oy = drum ? sc.centre.y() : sc.floor_y - 0.5;
+  // The origin: a drum's axis, a box's back wall and floor, an incline's first cell.
+  const Vec3 o = std::visit(
+      [](const auto& k) -> Vec3 {
+        using K = std::decay_t<decltype(k)>;
+        if constexpr (std::is_same_v<K, DrumScene>) return Vec3(k.centre.x(), k.centre.y(), 0);
+        if constexpr (std::is_same_v<K, BoxScene>) return Vec3(k.back_wall_x - 0.5, k.floor_y - 0.5, 0);
+        return Vec3::Zero();
+      },
+      sc.shape);
   const double dx = sc.disc.units.dx;
-  return Vec3((x - ox) * dx, (y - oy) * dx, z * dx);
+  return Vec3((x - o.x()) * dx, (y - o.y()) * dx, z * dx);
 }
 
 io::SurfaceMesh wall_mesh(const Case& cs, const Scene& sc) {
@@ -30,11 +39,11 @@ io::SurfaceMesh wall_mesh(const Case& cs, const Scene& sc) {
   };
   if (sc.kind == SceneKind::kDrum) {
     const int n = 128;
-    const Vec3& c = sc.centre;
+    const Vec3& c = sc.drum().centre;
     for (int k = 0; k < n; ++k) {
       const double a0 = 2 * std::numbers::pi * k / n, a1 = 2 * std::numbers::pi * (k + 1) / n;
-      const double x0 = c.x() + sc.radius * std::cos(a0), y0 = c.y() + sc.radius * std::sin(a0);
-      const double x1 = c.x() + sc.radius * std::cos(a1), y1 = c.y() + sc.radius * std::sin(a1);
+      const double x0 = c.x() + sc.drum().radius * std::cos(a0), y0 = c.y() + sc.drum().radius * std::sin(a0);
+      const double x1 = c.x() + sc.drum().radius * std::cos(a1), y1 = c.y() + sc.drum().radius * std::sin(a1);
       quad(at(x0, y0, z0), at(x1, y1, z0), at(x1, y1, z1), at(x0, y0, z1));
       if (end_walls)
         for (double z : {z0, z1}) quad(at(c.x(), c.y(), z), at(x0, y0, z), at(x1, y1, z), at(c.x(), c.y(), z));

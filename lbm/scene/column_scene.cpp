@@ -36,9 +36,9 @@ void place_column(const Case& c, Scene& s, int N, const Scales& sc) {
   const std::string& k = s.kind_name;
   const double box_length = sc.box_length, box_height = sc.box_height;
   const double W = N, Hc = u.length_to_lattice(c.real("scene.column_height"));
-  s.symmetric = c.text("scene.back_wall") == "symmetry";
+  s.box().symmetric = c.text("scene.back_wall") == "symmetry";
   const int half = int(std::ceil(u.length_to_lattice(box_length)));
-  const int nx = (s.symmetric ? 2 * half : half) + 2;
+  const int nx = (s.box().symmetric ? 2 * half : half) + 2;
   const int ny = int(std::ceil(u.length_to_lattice(box_height))) + 2;
   st.grid = {nx, ny, 1};
   st.walls = {plane_wall(Vec3(0.5, 0, 0), Vec3(1, 0, 0)), plane_wall(Vec3(nx - 1.5, 0, 0), Vec3(-1, 0, 0)),
@@ -46,8 +46,8 @@ void place_column(const Case& c, Scene& s, int N, const Scales& sc) {
   st.wall_scheme = WallScheme::kHalfWay;
   st.kernel.ay = -gl;
   // The column occupies [back, back + W] (or [mid - W, mid + W] mirrored about mid).
-  s.back_wall_x = s.symmetric ? 0.5 + half : 0.5;
-  const double top = 0.5 + Hc, lo = s.symmetric ? s.back_wall_x - W : 0.5, hi = s.back_wall_x + W;
+  s.box().back_wall_x = s.box().symmetric ? 0.5 + half : 0.5;
+  const double top = 0.5 + Hc, lo = s.box().symmetric ? s.box().back_wall_x - W : 0.5, hi = s.box().back_wall_x + W;
   auto overlap = [](double a, double b, double x) {
     return std::clamp(std::min(b, x + 0.5) - std::max(a, x - 0.5), 0.0, 1.0);
   };
@@ -56,7 +56,7 @@ void place_column(const Case& c, Scene& s, int N, const Scales& sc) {
                          [=](int) { return top; }, gl);
   s.description +=
       fmt::format("{}: column {} x {:.1f} cells (aspect ratio {:.3g}), box {} x {} cells{}\n", k, W, Hc, Hc / W, nx - 2,
-                  ny - 2, s.symmetric ? " (mirrored about its centre: a free-slip back wall)" : "");
+                  ny - 2, s.box().symmetric ? " (mirrored about its centre: a free-slip back wall)" : "");
 }
 
 }  // namespace lbm::scene_kinds

@@ -39,7 +39,7 @@ void place_incline(const Case&, Scene& s, int N, double theta) {
   st.walls = {plane_wall(Vec3(0, 0.5, 0), Vec3(0, 1, 0)), plane_wall(Vec3(0, ny - 1.5, 0), Vec3(0, -1, 0))};
   st.wall_scheme = WallScheme::kHalfWay;
   st.kernel.ax = gl * std::sin(theta), st.kernel.ay = -gl * std::cos(theta);
-  s.theta = theta;
+  s.incline().theta = theta;
   const double ys = 0.5 + h, gn = gl * std::cos(theta);
   s.initial = hydrostatic_liquid([=](int, int y) { return fill_below(y, ys); }, [=](int) { return ys; }, gn);
   s.description +=

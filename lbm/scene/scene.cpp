@@ -72,10 +72,11 @@ std::string num(double v) { return fmt::format("{:.10g}", v); }
 }  // namespace scene_kinds
 
 std::function<ColourCell(int, int, int)> colour_gradient_initial(const Scene& sc) {
-  const colour::DensityRatio density = colour::DensityRatio::of(sc.cg.rho_r, sc.cg.rho_b);
-  const double level = sc.fill_level;
+  const colour::DensityRatio density = colour::DensityRatio::of(sc.colour().setup.rho_r, sc.colour().setup.rho_b);
+  const double level = sc.colour().fill_level;
   const auto share = [level](int y) { return 0.5 * (1 - std::tanh((y - level) / 2.0)); };
-  const std::vector<double> p = density.hydrostatic_column(sc.cg.grid.ny - 1, 1.0 / 3, sc.disc.g_lat, share);
+  const std::vector<double> p =
+      density.hydrostatic_column(sc.colour().setup.grid.ny - 1, 1.0 / 3, sc.disc.g_lat, share);
   return [=](int, int y, int) {
     const auto rho = density.densities_at(share(y), p[std::size_t(y)]);
     return ColourCell{rho[0], rho[1], 0, 0, 0};
@@ -112,11 +113,15 @@ void read_models(const Case& c, Scene& s) {
            : k == "column_collapse" ? SceneKind::kColumnCollapse
            : k == "dam_break"       ? SceneKind::kDamBreak
                                     : SceneKind::kTank;
-  s.colour_gradient = c.text("ambient.model") == "colour_gradient";
-  if (s.colour_gradient && s.kind != SceneKind::kDrum)
+  s.shape = s.kind == SceneKind::kDrum      ? Shape(DrumScene{})
+            : s.kind == SceneKind::kIncline ? Shape(InclineScene{})
+                                            : Shape(BoxScene{});
+  const bool colour_gradient = c.text("ambient.model") == "colour_gradient";
+  if (colour_gradient && s.kind != SceneKind::kDrum)
     c.refuse("ambient.model", fmt::format("the colour-gradient model is built for the drum only, not for a {}", k),
              "\"free_surface\", or scene.kind = \"drum\"");
-  if (s.colour_gradient && c.text("numerics.wall") != "half_way")
+  if (colour_gradient) s.drum().colour.emplace();
+  if (colour_gradient && c.text("numerics.wall") != "half_way")
     c.refuse("numerics.wall",
              "the colour-gradient model's curved walls are half-way bounce-back (staircase) with each colour's "
              "moving-wall term; the interpolated wall is built for the free surface only",
@@ -176,7 +181,7 @@ std::optional<double> checked_mach_max(const Case& c) {
 }
 
 bool fast_mu_i_drum(const Scene& s) {
-  return s.kind == SceneKind::kDrum && s.froude >= kFastFroude && s.mu_i() && !s.colour_gradient;
+  return s.kind == SceneKind::kDrum && s.froude >= kFastFroude && s.mu_i() && !s.colour_gradient();
 }
 
 /// dx and dt from the scales (units/unit_converter.hpp), for the colour gradient against the grains'
@@ -193,30 +198,30 @@ void discretise(const Case& c, Scene& s, const Scales& sc, std::optional<double>
     req.cell_reynolds_max = kCellReynoldsAuto;
     req.nu_floor_lat = nu_from_tau(c.real("numerics.tau_min"));
   }
-  if (s.colour_gradient) {
+  if (s.colour_gradient()) {
     // Lattice density 1 is the ambient fluid's: its sound speed is the lattice's, c_s^2 = 1/3; the
     // grains' bulk, gamma times denser, has c_s^2 / gamma (colour_gradient/density_ratio.hpp). Both
     // the compressibility budget and the Mach limit are met by the grains, the slower phase.
     const double rho_a = c.real("ambient.rho");
-    s.density_ratio = rho0 / rho_a;
-    if (s.density_ratio < 1)
+    s.colour().density_ratio = rho0 / rho_a;
+    if (s.colour().density_ratio < 1)
       c.refuse("ambient.rho",
                fmt::format("denser than the grains' bulk phi rho_p = {:.4g} kg/m3: the grains would float, and the "
                            "drum's figures read a bed at the bottom",
                            rho0),
                fmt::format("at most {:.4g} kg/m3", rho0));
-    if (s.density_ratio > kMaxDensityRatio)
+    if (s.colour().density_ratio > kMaxDensityRatio)
       c.refuse("ambient.rho",
                fmt::format("the grains' bulk is {:.4g} times denser than the fluid, past the largest density ratio "
                            "accepted, {} (docs/two-phase.md: in the drum 10 and 20 ran, 30 and 100 blew up, the limit "
                            "of this model's rest-fraction equilibrium)",
-                           s.density_ratio, kMaxDensityRatio),
+                           s.colour().density_ratio, kMaxDensityRatio),
                fmt::format("at least {:.4g} kg/m3 (a liquid); air against grains needs ambient.model = "
                            "\"free_surface\"",
                            rho0 / kMaxDensityRatio));
     req.rho0 = rho_a;
-    req.compressibility /= s.density_ratio;
-    req.mach_max /= std::sqrt(s.density_ratio);
+    req.compressibility /= s.colour().density_ratio;
+    req.mach_max /= std::sqrt(s.colour().density_ratio);
   }
   if (!s.mu_i()) req.nu_min = req.nu_max = c.real("material.nu");
   req.tau_max_limit = 1e7;
@@ -256,7 +261,6 @@ void viscosity_bound(const Case& c, Scene& s, const Scales& sc, std::optional<do
     }
     s.nu_max_requested_lat = b.nu_max_requested_lat;
     const double T_creep = r.creep_time, nu_eff = b.nu_effective;
-    s.creep_rate_over_omega = b.creep_rate_over_omega, s.lag_times_omega = b.lag_times_omega;
     s.description += fmt::format(
         "viscosity bound: material.nu_max = {:.4g} m2/s is carried up to tau_max = {:.5g} (nu = {:.4g} m2/s{})\n",
         c.real("material.nu_max"), d.tau_max, nu_eff,
@@ -267,7 +271,7 @@ void viscosity_bound(const Case& c, Scene& s, const Scales& sc, std::optional<do
     s.description += fmt::format(
         "bed window: creep rate x {:.4g} s = {:.3g}, Maxwell lag / {:.4g} s = {:.3g} (both << 1 is a "
         "rigid bed; 'auto' tau_max makes them equal)\n",
-        T_creep, s.creep_rate_over_omega, T_s, s.lag_times_omega);
+        T_creep, b.creep_rate_over_omega, T_s, b.lag_times_omega);
     MuI m;
     m.mu_s = mu_s, m.mu_m = mu_m, m.I0 = c.real("material.I0");
     m.d = u.length_to_lattice(c.real("material.d"));
@@ -357,11 +361,11 @@ void derived_values(Scene& s) {
                {"nu_max_effective_m2_s", num(u.viscosity_to_si(d.nu_max_lat))},
                {"froude", s.froude >= 0 ? num(s.froude) : "nan"}};
   if (s.mu_i()) s.derived.push_back({"grain_diameter_cells", num(s.mu_i_params().d)});
-  if (s.colour_gradient) {
-    s.derived.push_back({"density_ratio", num(s.density_ratio)});
-    s.derived.push_back({"fluid_tau", num(tau_from_nu(s.cg.nu_b))});
-    s.derived.push_back({"grain_mach", num(s.heavy_mach)});
-    s.derived.push_back({"grain_hydrostatic_compression", num(s.heavy_compression)});
+  if (s.colour_gradient()) {
+    s.derived.push_back({"density_ratio", num(s.colour().density_ratio)});
+    s.derived.push_back({"fluid_tau", num(tau_from_nu(s.colour().setup.nu_b))});
+    s.derived.push_back({"grain_mach", num(s.colour().heavy_mach)});
+    s.derived.push_back({"grain_hydrostatic_compression", num(s.colour().heavy_compression)});
   }
 }
 

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <utility>
 #include <variant>
@@ -26,6 +27,40 @@ using Law = std::variant<Newtonian, MuI, MuIRegularised>;
 
 enum class SceneKind { kDrum, kIncline, kColumnCollapse, kDamBreak, kTank };
 
+/// ambient.model = "colour_gradient" (drum only): the grains are colour R, the ambient fluid
+/// colour B, both resolved (run/colour_gradient_run.cpp). Lattice densities: the fluid 1, the
+/// grains' bulk the density ratio.
+struct ColourGradientDrum {
+  ColourGradientSetup setup;
+  double density_ratio = 1;      ///< phi rho_p / ambient.rho
+  double fill_level = 0;         ///< height of the flat bed at rest (lattice y)
+  double heavy_mach = 0;         ///< the largest expected speed against the grains' own sound speed
+  double heavy_compression = 0;  ///< 3 gamma g_lat H: the grains' hydrostatic density variation
+};
+
+/// A drum (scene.kind = "drum"), lattice units.
+struct DrumScene {
+  Vec3 centre = Vec3::Zero();  ///< the axis
+  double radius = 0;
+  double omega = 0;                          ///< angular velocity
+  std::optional<ColourGradientDrum> colour;  ///< a resolved ambient fluid
+};
+
+/// An inclined plane (scene.kind = "incline").
+struct InclineScene {
+  double theta = 0;  ///< slope, rad
+};
+
+/// A box (column collapse, dam break, tank), lattice units.
+struct BoxScene {
+  double back_wall_x = 0.5;  ///< plane of the back wall, or the symmetry plane
+  bool symmetric = false;    ///< mirrored column: figures count one half
+  double floor_y = 0.5;      ///< plane of the floor
+};
+
+/// What a scene kind adds to the common set-up.
+using Shape = std::variant<DrumScene, InclineScene, BoxScene>;
+
 struct Scene {
   SceneKind kind = SceneKind::kDrum;
   std::string kind_name;
@@ -41,35 +76,37 @@ struct Scene {
   MuI mu_i_params() const;
   bool single_precision = false;
 
-  /// ambient.model = "colour_gradient" (drum only): the grains are colour R, the ambient fluid
-  /// colour B, both resolved (run/colour_gradient_run.cpp). Lattice densities: the fluid 1, the
-  /// grains' bulk the density ratio.
-  bool colour_gradient = false;
-  ColourGradientSetup cg;
-  double density_ratio = 1;      ///< phi rho_p / ambient.rho
-  double fill_level = 0;         ///< height of the flat bed at rest (lattice y)
-  double heavy_mach = 0;         ///< the largest expected speed against the grains' own sound speed
-  double heavy_compression = 0;  ///< 3 gamma g_lat H: the grains' hydrostatic density variation
+  /// The kind's own geometry (lattice coordinates, cell centres at integers).
+  Shape shape;
+  double spin_up_steps = 0;  ///< ramp of the walls' speed
+  double ref_length = 0;     ///< the length resolved by numerics.cells_across (cells)
+  double height = 0;         ///< the hydrostatic height of the scene (cells)
 
-  // Geometry in lattice coordinates (cell centres at integers).
-  Vec3 centre = Vec3::Zero();  ///< drum axis
-  double radius = 0;           ///< drum radius
-  double omega = 0;            ///< drum angular velocity (lattice)
-  double spin_up_steps = 0;    ///< ramp of the wall speed
-  double back_wall_x = 0.5;    ///< plane of the back wall (collapse, dam break, tank), or the symmetry plane
-  bool symmetric = false;      ///< mirrored column: figures count one half
-  double floor_y = 0.5;        ///< plane of the floor
-  double ref_length = 0;       ///< the length resolved by numerics.cells_across (cells)
-  double height = 0;           ///< the hydrostatic height of the scene (cells)
-  double theta = 0;            ///< incline slope (rad)
+  const DrumScene& drum() const { return std::get<DrumScene>(shape); }
+  DrumScene& drum() { return std::get<DrumScene>(shape); }
+  const InclineScene& incline() const { return std::get<InclineScene>(shape); }
+  InclineScene& incline() { return std::get<InclineScene>(shape); }
+  const BoxScene& box() const { return std::get<BoxScene>(shape); }
+  BoxScene& box() { return std::get<BoxScene>(shape); }
+  /// The walls' angular velocity: the drum's, 0 for the other scenes.
+  double omega() const {
+    const DrumScene* d = std::get_if<DrumScene>(&shape);
+    return d ? d->omega : 0.0;
+  }
+  /// A drum with its grains in a resolved fluid (ambient.model = "colour_gradient").
+  bool colour_gradient() const {
+    const DrumScene* d = std::get_if<DrumScene>(&shape);
+    return d && d->colour;
+  }
+  const ColourGradientDrum& colour() const { return *drum().colour; }
+  ColourGradientDrum& colour() { return *drum().colour; }
 
   long steps = 0;           ///< run.end_time in steps
   long output_every = 1;    ///< run.output_interval in steps
   double output_steps = 1;  ///< run.output_interval in steps, unrounded: output k is at the step nearest k times it
   double mass_drift_max = 1e-8;
-  double froude = -1;                                     ///< drum: omega^2 R / g
-  double nu_max_requested_lat = 0;                        ///< material.nu_max in lattice units (before the tau_max cap)
-  double creep_rate_over_omega = 0, lag_times_omega = 0;  ///< the creep/elastic-lag window (drum; docs/cases.md)
+  double froude = -1;               ///< drum: omega^2 R / g
+  double nu_max_requested_lat = 0;  ///< material.nu_max in lattice units (before the tau_max cap)
 
   /// Lattice values of the resolved case ([derived] of case.resolved.toml).
   std::vector<std::pair<std::string, std::string>> derived;

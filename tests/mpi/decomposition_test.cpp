@@ -226,8 +226,8 @@ template <class T = double>
 std::string compare_colour(const Scene& sc, std::array<int, 3> dims, int width, long steps,
                            double* mass_diff = nullptr) {
   const Communicator& comm = Session::world();
-  const Block b = make_block(sc.cg.grid, dims, comm.rank(), width);
-  Distributed<ColourGradientSolver<T>> d(sc.cg, b, comm);
+  const Block b = make_block(sc.colour().setup.grid, dims, comm.rank(), width);
+  Distributed<ColourGradientSolver<T>> d(sc.colour().setup, b, comm);
   d.initialise(colour_gradient_initial(sc));
   for (long k = 0; k < steps; ++k) d.solver().set_wall_speed(wall_speed(sc, k)), d.step();
   const std::array<double, 2> m = d.masses();
@@ -235,7 +235,7 @@ std::string compare_colour(const Scene& sc, std::array<int, 3> dims, int width, 
   Arrays want;
   std::array<double, 2> serial_m{0, 0};
   if (comm.root()) {
-    ColourGradientSolver<T> s(sc.cg);
+    ColourGradientSolver<T> s(sc.colour().setup);
     s.initialise(colour_gradient_initial(sc));
     for (long k = 0; k < steps; ++k) s.set_wall_speed(wall_speed(sc, k)), s.step();
     serial_m = s.masses();
@@ -250,9 +250,9 @@ std::string compare_colour(const Scene& sc, std::array<int, 3> dims, int width, 
 // serial run's.
 TEST(ColourDecomposition, DrumOfGrainsInALiquidIsBitIdentical) {
   const Scene sc = scene_of(kColourDrum);
-  ASSERT_TRUE(sc.colour_gradient);
-  ASSERT_TRUE(sc.cg.grains.has_value());
-  const auto ds = splits(sc.cg.grid, Session::world().size(), kColourGradientHalo);
+  ASSERT_TRUE(sc.colour_gradient());
+  ASSERT_TRUE(sc.colour().setup.grains.has_value());
+  const auto ds = splits(sc.colour().setup.grid, Session::world().size(), kColourGradientHalo);
   ASSERT_FALSE(ds.empty());
   for (const auto& d : ds) {
     double dm = 1;

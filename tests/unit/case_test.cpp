@@ -124,15 +124,15 @@ TEST(Case, InconsistentValuesAreRefusedByTheScene) {
   EXPECT_NE(scene_error(with(cg, "ambient.nu=1e-6")).find("is below 0.505"), std::string::npos);
   EXPECT_EQ(scene_error(cg), "");
   const Scene s = build_scene(Case::load(std::nullopt, cg));
-  EXPECT_TRUE(s.colour_gradient);
-  EXPECT_NEAR(s.density_ratio, 1.476, 1e-12);
+  EXPECT_TRUE(s.colour_gradient());
+  EXPECT_NEAR(s.colour().density_ratio, 1.476, 1e-12);
   // The grains' compressibility budget and Mach number, with their sound speed c_s / sqrt(1.476).
-  EXPECT_NEAR(s.heavy_compression, 0.03, 1e-12);
-  EXPECT_NEAR(s.heavy_mach, s.disc.mach * std::sqrt(1.476), 1e-12);
-  EXPECT_NEAR(s.cg.rho_r, 1.476, 1e-12);
-  EXPECT_GE(0.5 + 3 * s.cg.nu_b, 0.505);
-  ASSERT_TRUE(s.cg.grains.has_value());
-  EXPECT_NEAR(s.cg.grains->mu_i.rho_p, 1.476 / 0.6, 1e-12);
+  EXPECT_NEAR(s.colour().heavy_compression, 0.03, 1e-12);
+  EXPECT_NEAR(s.colour().heavy_mach, s.disc.mach * std::sqrt(1.476), 1e-12);
+  EXPECT_NEAR(s.colour().setup.rho_r, 1.476, 1e-12);
+  EXPECT_GE(0.5 + 3 * s.colour().setup.nu_b, 0.505);
+  ASSERT_TRUE(s.colour().setup.grains.has_value());
+  EXPECT_NEAR(s.colour().setup.grains->mu_i.rho_p, 1.476 / 0.6, 1e-12);
   EXPECT_NE(scene_error({"scene.kind=incline", "scene.incline_deg=40"}).find("accelerates for ever"),
             std::string::npos);
   const std::string nu = scene_error({"material.model=newtonian", "material.nu=1e-9"});
