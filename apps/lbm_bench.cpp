@@ -3,14 +3,18 @@
 //
 //   lbm_bench [--json FILE] [--size N] [--threads N] [--precision float|double|both] [--model NAME]
 //
-// Models: trt and trt_mu_i (the single-phase kernels), drum and drum_ref (the free-surface drum of
+// Models: memory (the in-place AA access pattern with no collision: the memory ceiling of trt and
+// trt_mu_i), trt and trt_mu_i (the single-phase kernels), drum and drum_ref (the free-surface drum of
 // the default case, optimised and reference kernel), colour_gradient (the two-phase model);
 // drum_mpi (the drum with end walls on the MPI ranks lbm_bench runs on: mpirun -np N lbm_bench
 // --model drum_mpi; docs/scaling.md), run alone.
 //
 // MLUPS counts every cell of the box; bytes_per_cell is the minimum memory traffic of one cell update
 // of that variant (the STREAM convention: what the kernel must read and write, no write-allocate), and
-// roofline_fraction = MLUPS x bytes_per_cell / triad bandwidth. Each figure is the best of --repeat
+// roofline_fraction = MLUPS x bytes_per_cell / triad bandwidth; of_memory = MLUPS / the memory-only
+// kernel's on the same box (the in-place kernels' memory ceiling, which the triad, with its
+// write-allocate, is not). --in-cache repeats memory, trt and trt_mu_i on a 24^3 box that the L2
+// caches hold: the compute ceiling beside the memory one. Each figure is the best of --repeat
 // timed repetitions after a warm-up. Benchmarks, not tests: nothing here asserts a speed.
 #include <omp.h>
 
@@ -24,7 +28,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <random>
 #include <string>
@@ -32,7 +38,9 @@
 
 #include "lbm/case/case.hpp"
 #include "lbm/core/aligned_buffer.hpp"
+#include "lbm/field/pdf_field.hpp"
 #include "lbm/io/atomic_file.hpp"
+#include "lbm/lattice/d3q19.hpp"
 #include "lbm/parallel/communicator.hpp"
 #include "lbm/parallel/distributed.hpp"
 #include "lbm/rheology/mu_i.hpp"
@@ -79,6 +87,8 @@ struct Result {
   int bytes_per_cell = 0;  ///< model traffic per collided cell
   double roofline = 0;     ///< mflups x bytes_per_cell / triad
   double budget = -1;      ///< drum: step time / (single-phase step time x (fill + 0.2))
+  double of_memory = -1;   ///< MLUPS / the memory-only kernel's on the same box and precision
+  bool in_cache = false;   ///< on the small box of --in-cache
 };
 
 /// Best time of `repeat` repetitions of `steps` steps, after two warm-up steps.
@@ -96,6 +106,135 @@ double best_time(Solver& solver, long steps, int repeat) {
 
 /// Enough steps for about 0.3 s per repetition at ~50 MLUPS.
 long steps_for(long cells) { return std::clamp(15'000'000L / cells, 2L, 2000L); }
+
+/// The AA pattern's memory traffic without the collision (the practical ceiling of the in-place
+/// kernels on this machine): the even step swaps each cell's slots i and opposite(i); the odd step
+/// swaps slot opposite(i) of x - c_i with slot i of x + c_i (the 19 addresses a cell reads and
+/// writes in the odd step of collision/stream_collide_fast.hpp), for each pair (i, opposite(i)).
+/// Each cell's flag byte is read and selects, as the kernels skip walls. Periodic box.
+template <class T>
+class MemoryOnlyAA {
+ public:
+  explicit MemoryOnlyAA(const lbm::Grid& g) : g_(g), f_(g), flags_(std::size_t(g.size()), 1) {
+#pragma omp parallel for schedule(static)
+    for (int z = 0; z < g.nz; ++z)
+      for (int i = 0; i < L::Q; ++i)
+        for (index_t n = g.index(0, 0, z); n < g.index(0, 0, z) + index_t(g.nx) * g.ny; ++n)
+          f_(n, i) = T(1e-3 * (i + 1));
+  }
+  /// Two steps stream every population by its own velocity twice, as the AA kernels do without a
+  /// collision: from a pattern unique to each cell and direction, S(x + 2 c_i, i) ends as S(x, i)
+  /// began. False if any slot does not.
+  bool streams() {
+    const lbm::Grid& g = g_;
+    auto tag = [](index_t n, int i) { return T(double(n % 4096) * 19 + i); };
+    for (index_t n = 0; n < g.size(); ++n)
+      for (int i = 0; i < L::Q; ++i) f_(n, i) = tag(n, i);
+    even_ = true;
+    run(2);
+    for (int z = 0; z < g.nz; ++z)
+      for (int y = 0; y < g.ny; ++y)
+        for (int x = 0; x < g.nx; ++x)
+          for (int i = 0; i < L::Q; ++i) {
+            const auto& c = L::c[i];
+            const index_t to = g.neighbour(x, y, z, 2 * c[0], 2 * c[1], 2 * c[2]);
+            if (f_(to, i) != tag(g.index(x, y, z), i)) return false;
+          }
+    return true;
+  }
+  void run(long steps) {
+    for (long s = 0; s < steps; ++s) {
+      if (even_)
+        even();
+      else
+        odd();
+      even_ = !even_;
+    }
+  }
+
+ private:
+  using L = lbm::D3Q19;
+  using index_t = lbm::index_t;
+
+  void even() {
+    const lbm::Grid& g = g_;
+    const std::uint8_t* fl = flags_.data();
+#pragma omp parallel for collapse(2) schedule(static)
+    for (int z = 0; z < g.nz; ++z)
+      for (int y = 0; y < g.ny; ++y) {
+        const index_t r = g.index(0, y, z);
+        T* p0 = f_.dir(0) + r;
+        for (int x = 0; x < g.nx; ++x) p0[x] = fl[r + x] ? p0[x] + T(0) : p0[x];
+        for (int i = 1; i < L::Q; i += 2) {
+          T* a = f_.dir(i) + r;
+          T* b = f_.dir(i + 1) + r;
+#pragma GCC ivdep
+          for (int x = 0; x < g.nx; ++x) {
+            const T va = a[x], vb = b[x];
+            const bool live = fl[r + x] != 0;
+            a[x] = live ? vb : va, b[x] = live ? va : vb;
+          }
+        }
+      }
+  }
+
+  void odd() {
+    const lbm::Grid& g = g_;
+    const std::uint8_t* fl = flags_.data();
+#pragma omp parallel for collapse(2) schedule(static)
+    for (int z = 0; z < g.nz; ++z)
+      for (int y = 0; y < g.ny; ++y) {
+        const index_t r = g.index(0, y, z);
+        T* p0 = f_.dir(0) + r;
+        for (int x = 0; x < g.nx; ++x) p0[x] = fl[r + x] ? p0[x] + T(0) : p0[x];
+        for (int i = 1; i < L::Q; i += 2) {
+          const int cx = L::c[i][0], cy = L::c[i][1], cz = L::c[i][2];
+          // Row starts of x - c_i and x + c_i (periodic in y and z).
+          const index_t back = g.neighbour(0, y, z, 0, -cy, -cz), fwd = g.neighbour(0, y, z, 0, cy, cz);
+          T* a = f_.dir(i + 1) + back;  // slot opposite(i) of x - c_i
+          T* b = f_.dir(i) + fwd;       // slot i of x + c_i
+          auto swap_at = [&](int x, int xa, int xb) {
+            const T va = a[xa], vb = b[xb];
+            const bool live = fl[r + x] != 0;
+            a[xa] = live ? vb : va, b[xb] = live ? va : vb;
+          };
+          swap_at(0, (g.nx - cx) % g.nx, (g.nx + cx) % g.nx);
+#pragma GCC ivdep  // a and b are different directions' slots
+          for (int x = 1; x < g.nx - 1; ++x) {
+            const T va = a[x - cx], vb = b[x + cx];
+            const bool live = fl[r + x] != 0;
+            a[x - cx] = live ? vb : va, b[x + cx] = live ? va : vb;
+          }
+          swap_at(g.nx - 1, (g.nx - 1 - cx + g.nx) % g.nx, (g.nx - 1 + cx) % g.nx);
+        }
+      }
+  }
+
+  lbm::Grid g_;
+  lbm::PdfField<T> f_;
+  std::vector<std::uint8_t> flags_;
+  bool even_ = true;
+};
+
+/// The memory-only AA kernel on a periodic box (MemoryOnlyAA).
+template <class T>
+Result bench_memory(int nx, int ny, int nz, int repeat) {
+  MemoryOnlyAA<T> k(lbm::Grid{nx, ny, nz});
+  if (!k.streams()) {
+    fmt::print(stderr, "lbm_bench: the memory-only kernel does not stream as the AA pattern does\n");
+    std::exit(1);
+  }
+  const long cells = long(nx) * ny * nz, steps = steps_for(cells);
+  const double best = best_time(k, steps, repeat);
+  Result res;
+  res.name = "memory";
+  res.precision = sizeof(T) == 8 ? "double" : "float";
+  res.cells = cells;
+  res.step_s = best / double(steps);
+  res.mlups = res.mflups = double(cells) / res.step_s / 1e6;
+  res.bytes_per_cell = 2 * 19 * int(sizeof(T)) + 1;
+  return res;
+}
 
 /// A periodic box of nx x ny x nz cells with a small random flow (LatticeSolver: in-place AA
 /// streaming, every cell collided).
@@ -249,6 +388,7 @@ int main(int argc, char** argv) {
   CLI::App app{"lbm_bench: memory bandwidth and kernel throughput in one run"};
   std::string json, precision = "both", model = "all";
   int size = 96, length = 0, threads = 0, repeat = 5;
+  bool in_cache = false;
   std::size_t triad_mib = 512;
   app.add_option("--json", json, "write the results as JSON to this file");
   app.add_option("--size", size, "edge of the periodic box, cells")->check(CLI::Range(8, 1024))->capture_default_str();
@@ -258,12 +398,15 @@ int main(int argc, char** argv) {
   app.add_option("--precision", precision, "float, double or both")
       ->check(CLI::IsMember({"float", "double", "both"}))
       ->capture_default_str();
+  app.add_flag("--in-cache", in_cache,
+               "also run memory, trt and trt_mu_i on a 24^3 box held in the caches (the compute ceiling)");
   app.add_option("--model", model,
-                 "trt, trt_mu_i, drum, drum_ref (the drum with the reference kernel), colour_gradient, "
+                 "memory (the AA access pattern without the collision), trt, trt_mu_i, drum, drum_ref (the drum with "
+                 "the reference kernel), colour_gradient, "
                  "cg_ratio10 (the colour gradient at density ratio 10), all, or drum_mpi (the drum with end walls "
                  "on the MPI ranks lbm_bench runs on, alone)")
-      ->check(
-          CLI::IsMember({"trt", "trt_mu_i", "drum", "drum_ref", "colour_gradient", "cg_ratio10", "all", "drum_mpi"}))
+      ->check(CLI::IsMember(
+          {"memory", "trt", "trt_mu_i", "drum", "drum_ref", "colour_gradient", "cg_ratio10", "all", "drum_mpi"}))
       ->capture_default_str();
   app.add_option("--repeat", repeat, "timed repetitions (the best counts)")
       ->check(CLI::Range(1, 100))
@@ -296,6 +439,9 @@ int main(int argc, char** argv) {
   for (const char* p : {"double", "float"}) {
     if (precision != "both" && precision != p) continue;
     const bool dbl = std::string(p) == "double";
+    if (model == "all" || model == "memory" || model == "trt" || model == "trt_mu_i")
+      results.push_back(dbl ? bench_memory<double>(size, size, length, repeat)
+                            : bench_memory<float>(size, size, length, repeat));
     if (model == "all" || model == "trt")
       results.push_back(dbl ? bench_kernel<double>("trt", newtonian, size, size, length, repeat, 0)
                             : bench_kernel<float>("trt", newtonian, size, size, length, repeat, 0));
@@ -321,14 +467,31 @@ int main(int argc, char** argv) {
     if (model == "all" || model == "cg_ratio10")
       results.push_back(dbl ? bench_colour_gradient<double>(size, size, length, repeat, 10.0)
                             : bench_colour_gradient<float>(size, size, length, repeat, 10.0));
+    if (in_cache) {
+      constexpr int kCache = 24;  // 24^3 x 19 x 8 B = 2.1 MB in double: both cores' L2
+      std::vector<Result> small = {dbl ? bench_memory<double>(kCache, kCache, kCache, repeat)
+                                       : bench_memory<float>(kCache, kCache, kCache, repeat),
+                                   dbl ? bench_kernel<double>("trt", newtonian, kCache, kCache, kCache, repeat, 0)
+                                       : bench_kernel<float>("trt", newtonian, kCache, kCache, kCache, repeat, 0),
+                                   dbl ? bench_kernel<double>("trt_mu_i", mu, kCache, kCache, kCache, repeat, 0)
+                                       : bench_kernel<float>("trt_mu_i", mu, kCache, kCache, kCache, repeat, 0)};
+      for (Result& r : small) r.in_cache = true, results.push_back(r);
+    }
   }
-  fmt::print("{:<15} {:<7} {:>9} {:>8} {:>8} {:>10} {:>7} {:>7} {:>9} {:>7}\n", "kernel", "prec", "cells", "MLUPS",
-             "MFLUPS", "ms/step", "B/cell", "GB/s", "roofline", "budget");
+  // Each kernel of the single-phase box against the memory-only kernel on the same box.
+  for (Result& r : results)
+    for (const Result& m : results)
+      if (m.name == "memory" && r.name.rfind("trt", 0) == 0 && m.precision == r.precision && m.cells == r.cells)
+        r.of_memory = r.mlups / m.mlups;
+  fmt::print("{:<17} {:<7} {:>9} {:>8} {:>8} {:>10} {:>7} {:>7} {:>9} {:>9} {:>7}\n", "kernel", "prec", "cells",
+             "MLUPS", "MFLUPS", "ms/step", "B/cell", "GB/s", "roofline", "of_memory", "budget");
   for (Result& r : results) {
     r.roofline = r.mflups * 1e6 * r.bytes_per_cell / (triad * 1e9);
-    fmt::print("{:<15} {:<7} {:>9} {:>8.1f} {:>8.1f} {:>10.3f} {:>7} {:>7.1f} {:>9.2f} {:>7}\n", r.name, r.precision,
-               r.cells, r.mlups, r.mflups, 1e3 * r.step_s, r.bytes_per_cell, r.mflups * r.bytes_per_cell / 1e3,
-               r.roofline, r.budget >= 0 ? fmt::format("{:.2f}", r.budget) : "-");
+    fmt::print("{:<17} {:<7} {:>9} {:>8.1f} {:>8.1f} {:>10.3f} {:>7} {:>7.1f} {:>9.2f} {:>9} {:>7}\n",
+               r.in_cache ? r.name + " (cache)" : r.name, r.precision, r.cells, r.mlups, r.mflups, 1e3 * r.step_s,
+               r.bytes_per_cell, r.mflups * r.bytes_per_cell / 1e3, r.roofline,
+               r.of_memory >= 0 ? fmt::format("{:.2f}", r.of_memory) : "-",
+               r.budget >= 0 ? fmt::format("{:.2f}", r.budget) : "-");
   }
   if (!json.empty()) {
     std::string s = fmt::format("{{\"stream_triad_gb_s\": {:.4f}, \"threads\": {}, \"size\": {},\n \"kernels\": [",
@@ -337,8 +500,10 @@ int main(int argc, char** argv) {
       const Result& r = results[k];
       s += fmt::format(
           "{}\n  {{\"name\": \"{}\", \"precision\": \"{}\", \"cells\": {}, \"mlups\": {:.4f}, \"mflups\": {:.4f}, "
-          "\"step_s\": {:.6g}, \"bytes_per_cell\": {}, \"roofline_fraction\": {:.4f}{}}}",
+          "\"step_s\": {:.6g}, \"bytes_per_cell\": {}, \"roofline_fraction\": {:.4f}, \"in_cache\": {}{}{}}}",
           k ? "," : "", r.name, r.precision, r.cells, r.mlups, r.mflups, r.step_s, r.bytes_per_cell, r.roofline,
+          r.in_cache ? "true" : "false",
+          r.of_memory >= 0 ? fmt::format(", \"memory_fraction\": {:.4f}", r.of_memory) : "",
           r.budget >= 0 ? fmt::format(", \"drum_budget_fraction\": {:.4f}", r.budget) : "");
     }
     s += "]}\n";

@@ -28,13 +28,38 @@ class Bench(unittest.TestCase):
         self.assertGreater(j["stream_triad_gb_s"], 0)
         self.assertEqual(j["threads"], 1)
         names = {(k["name"], k["precision"]) for k in j["kernels"]}
-        self.assertEqual(names, {("trt_mu_i", p) for p in ("double", "float")})
+        # The memory-only kernel comes with each single-phase kernel, on the same box.
+        self.assertEqual(names, {(n, p) for n in ("memory", "trt_mu_i") for p in ("double", "float")})
         for k in j["kernels"]:
             self.assertEqual(k["cells"], 8 ** 3)
             self.assertGreater(k["mlups"], 0)
+            self.assertFalse(k["in_cache"])
             # At least the 19 populations read and written once.
             self.assertGreaterEqual(k["bytes_per_cell"], 2 * 19 * (8 if k["precision"] == "double" else 4))
             self.assertGreater(k["roofline_fraction"], 0)
+            # A kernel's fraction of the memory-only kernel is given, and the memory kernel's own is not.
+            self.assertEqual("memory_fraction" in k, k["name"] == "trt_mu_i")
+            if k["name"] == "trt_mu_i":
+                self.assertGreater(k["memory_fraction"], 0)
+
+    def test_in_cache(self):
+        """--in-cache: memory, trt and trt_mu_i again on the 24^3 box the caches hold, each kernel
+        with its fraction of the memory-only kernel on that box. lbm_bench exits 1 if the memory-only
+        kernel does not stream as the AA pattern does (checked before it is timed)."""
+        with tempfile.TemporaryDirectory() as tmp:
+            out = os.path.join(tmp, "bench.json")
+            r = subprocess.run([EXE, "--size", "8", "--repeat", "1", "--triad-mib", "4", "--threads", "1",
+                                "--precision", "float", "--model", "memory", "--in-cache", "--json", out],
+                               capture_output=True, text=True)
+            self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+            with open(out) as f:
+                j = json.load(f)
+        cached = [k for k in j["kernels"] if k["in_cache"]]
+        self.assertEqual({k["name"] for k in cached}, {"memory", "trt", "trt_mu_i"})
+        for k in cached:
+            self.assertEqual(k["cells"], 24 ** 3)
+            self.assertEqual("memory_fraction" in k, k["name"] != "memory")
+        self.assertEqual([k["name"] for k in j["kernels"] if not k["in_cache"]], ["memory"])
 
     def test_drum_model(self):
         """--model drum: the single-phase mu(I) kernel and the free-surface drum on the same box, the
