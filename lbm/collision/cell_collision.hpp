@@ -129,8 +129,11 @@ LBM_INLINE CellCollision<T> collide_cell(const T (&f)[D3Q19::Q], T (&g)[D3Q19::Q
   int clip = 0;
   T tau = clip_tau(rheology.tau(n, cell, tau_prev), k.tau_min, k.tau_max, clip);
   // A cell governed by the law (not clipped) whose inertial number lies outside the law's
-  // well-posed range (rheology/well_posedness.hpp) is counted: bit 2 of the clip code.
-  if constexpr (requires { rheology.ill_posed(cell, tau); }) clip |= (clip == 0 && rheology.ill_posed(cell, tau)) << 2;
+  // well-posed range (rheology/well_posedness.hpp) is counted: bit 2 of the clip code. Both tests
+  // are evaluated (&, not &&): a short-circuit keeps GCC from vectorising the cell loop, which then
+  // runs 4x slower (lbm_bench --model trt_mu_i).
+  if constexpr (requires { rheology.ill_posed(cell, tau); })
+    clip |= int((clip == 0) & rheology.ill_posed(cell, tau)) << 2;
   if (interface && tau < k.tau_min_interface) tau = k.tau_min_interface;
   const T wp = T(1) / tau;
   const T wm = collision.omega_minus(tau);
