@@ -13,8 +13,8 @@
 // of that variant (the STREAM convention: what the kernel must read and write, no write-allocate), and
 // roofline_fraction = MLUPS x bytes_per_cell / triad bandwidth; of_memory = MLUPS / the memory-only
 // kernel's on the same box (the in-place kernels' memory ceiling, which the triad, with its
-// write-allocate, is not). --in-cache repeats memory, trt and trt_mu_i on a 24^3 box that the L2
-// caches hold: the compute ceiling beside the memory one. Each figure is the best of --repeat
+// write-allocate, is not). --in-cache repeats memory, trt and trt_mu_i on a 192 x 8 x 8 box that
+// the L2 caches hold: the compute ceiling beside the memory one. Each figure is the best of --repeat
 // timed repetitions after a warm-up. Benchmarks, not tests: nothing here asserts a speed.
 #include <omp.h>
 
@@ -399,7 +399,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"float", "double", "both"}))
       ->capture_default_str();
   app.add_flag("--in-cache", in_cache,
-               "also run memory, trt and trt_mu_i on a 24^3 box held in the caches (the compute ceiling)");
+               "also run memory, trt and trt_mu_i on a 192 x 8 x 8 box held in the caches (the compute ceiling)");
   app.add_option("--model", model,
                  "memory (the AA access pattern without the collision), trt, trt_mu_i, drum, drum_ref (the drum with "
                  "the reference kernel), colour_gradient, "
@@ -468,13 +468,15 @@ int main(int argc, char** argv) {
       results.push_back(dbl ? bench_colour_gradient<double>(size, size, length, repeat, 10.0)
                             : bench_colour_gradient<float>(size, size, length, repeat, 10.0));
     if (in_cache) {
-      constexpr int kCache = 24;  // 24^3 x 19 x 8 B = 2.1 MB in double: both cores' L2
-      std::vector<Result> small = {dbl ? bench_memory<double>(kCache, kCache, kCache, repeat)
-                                       : bench_memory<float>(kCache, kCache, kCache, repeat),
-                                   dbl ? bench_kernel<double>("trt", newtonian, kCache, kCache, kCache, repeat, 0)
-                                       : bench_kernel<float>("trt", newtonian, kCache, kCache, kCache, repeat, 0),
-                                   dbl ? bench_kernel<double>("trt_mu_i", mu, kCache, kCache, kCache, repeat, 0)
-                                       : bench_kernel<float>("trt_mu_i", mu, kCache, kCache, kCache, repeat, 0)};
+      // 192 x 8 x 8 x 19 x 8 B = 1.8 MB in double: both cores' L2; rows as long as the big box's,
+      // so that the run ends and the per-step overhead weigh as little.
+      constexpr int kX = 192, kYZ = 8;
+      std::vector<Result> small = {
+          dbl ? bench_memory<double>(kX, kYZ, kYZ, repeat) : bench_memory<float>(kX, kYZ, kYZ, repeat),
+          dbl ? bench_kernel<double>("trt", newtonian, kX, kYZ, kYZ, repeat, 0)
+              : bench_kernel<float>("trt", newtonian, kX, kYZ, kYZ, repeat, 0),
+          dbl ? bench_kernel<double>("trt_mu_i", mu, kX, kYZ, kYZ, repeat, 0)
+              : bench_kernel<float>("trt_mu_i", mu, kX, kYZ, kYZ, repeat, 0)};
       for (Result& r : small) r.in_cache = true, results.push_back(r);
     }
   }

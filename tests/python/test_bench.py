@@ -43,7 +43,7 @@ class Bench(unittest.TestCase):
                 self.assertGreater(k["memory_fraction"], 0)
 
     def test_in_cache(self):
-        """--in-cache: memory, trt and trt_mu_i again on the 24^3 box the caches hold, each kernel
+        """--in-cache: memory, trt and trt_mu_i again on the 192 x 8 x 8 box the caches hold, each kernel
         with its fraction of the memory-only kernel on that box. lbm_bench exits 1 if the memory-only
         kernel does not stream as the AA pattern does (checked before it is timed)."""
         with tempfile.TemporaryDirectory() as tmp:
@@ -57,7 +57,7 @@ class Bench(unittest.TestCase):
         cached = [k for k in j["kernels"] if k["in_cache"]]
         self.assertEqual({k["name"] for k in cached}, {"memory", "trt", "trt_mu_i"})
         for k in cached:
-            self.assertEqual(k["cells"], 24 ** 3)
+            self.assertEqual(k["cells"], 192 * 8 * 8)
             self.assertEqual("memory_fraction" in k, k["name"] != "memory")
         self.assertEqual([k["name"] for k in j["kernels"] if not k["in_cache"]], ["memory"])
 
