@@ -144,7 +144,10 @@ class MemoryOnlyAA {
   }
   void run(long steps) {
     for (long s = 0; s < steps; ++s) {
-      step(!even_);
+      if (even_)
+        even();
+      else
+        odd();
       even_ = !even_;
     }
   }
@@ -153,9 +156,10 @@ class MemoryOnlyAA {
   using L = lbm::D3Q19;
   using index_t = lbm::index_t;
 
-  /// One step: for each pair (i, opposite(i)), slot opposite(i) of x - s c_i swapped with slot i of
-  /// x + s c_i; s = 0 in the even step (a cell's own slots), 1 in the odd one.
-  void step(bool odd) {
+  // even() and odd() stay two loops: one step(bool) with a zero shift in the even step ran the
+  // float ceiling 7 % slower in turns (311-328 against 341-348 MLUPS on 200 x 200 x 40; double
+  // alike), and a ceiling must be the access pattern's fastest form.
+  void even() {
     const lbm::Grid& g = g_;
     const std::uint8_t* fl = flags_.data();
 #pragma omp parallel for collapse(2) schedule(static)
@@ -165,17 +169,40 @@ class MemoryOnlyAA {
         T* p0 = f_.dir(0) + r;
         for (int x = 0; x < g.nx; ++x) p0[x] = fl[r + x] ? p0[x] + T(0) : p0[x];
         for (int i = 1; i < L::Q; i += 2) {
-          const int s = odd ? 1 : 0, cx = s * L::c[i][0], cy = s * L::c[i][1], cz = s * L::c[i][2];
+          T* a = f_.dir(i) + r;
+          T* b = f_.dir(i + 1) + r;
+#pragma GCC ivdep
+          for (int x = 0; x < g.nx; ++x) {
+            const T va = a[x], vb = b[x];
+            const bool live = fl[r + x] != 0;
+            a[x] = live ? vb : va, b[x] = live ? va : vb;
+          }
+        }
+      }
+  }
+
+  void odd() {
+    const lbm::Grid& g = g_;
+    const std::uint8_t* fl = flags_.data();
+#pragma omp parallel for collapse(2) schedule(static)
+    for (int z = 0; z < g.nz; ++z)
+      for (int y = 0; y < g.ny; ++y) {
+        const index_t r = g.index(0, y, z);
+        T* p0 = f_.dir(0) + r;
+        for (int x = 0; x < g.nx; ++x) p0[x] = fl[r + x] ? p0[x] + T(0) : p0[x];
+        for (int i = 1; i < L::Q; i += 2) {
+          const int cx = L::c[i][0], cy = L::c[i][1], cz = L::c[i][2];
+          // Row starts of x - c_i and x + c_i (periodic in y and z).
           const index_t back = g.neighbour(0, y, z, 0, -cy, -cz), fwd = g.neighbour(0, y, z, 0, cy, cz);
-          T* a = f_.dir(i + 1) + back;
-          T* b = f_.dir(i) + fwd;
+          T* a = f_.dir(i + 1) + back;  // slot opposite(i) of x - c_i
+          T* b = f_.dir(i) + fwd;       // slot i of x + c_i
           auto swap_at = [&](int x, int xa, int xb) {
             const T va = a[xa], vb = b[xb];
             const bool live = fl[r + x] != 0;
             a[xa] = live ? vb : va, b[xb] = live ? va : vb;
           };
           swap_at(0, (g.nx - cx) % g.nx, (g.nx + cx) % g.nx);
-#pragma GCC ivdep
+#pragma GCC ivdep  // a and b are different directions' slots
           for (int x = 1; x < g.nx - 1; ++x) {
             const T va = a[x - cx], vb = b[x + cx];
             const bool live = fl[r + x] != 0;
