@@ -157,8 +157,8 @@ class MemoryOnlyAA {
   using index_t = lbm::index_t;
 
   // even() and odd() stay two loops: one step(bool) with a zero shift in the even step ran the
-  // float ceiling 7 % slower in turns (311-328 against 341-348 MLUPS on 200 x 200 x 40; double
-  // alike), and a ceiling must be the access pattern's fastest form.
+  // float ceiling 7 % slower in turns (311-328 against 341-348 MLUPS on 200 x 200 x 40; in double
+  // no difference), and a ceiling must be the access pattern's fastest form.
   void even() {
     const lbm::Grid& g = g_;
     const std::uint8_t* fl = flags_.data();
