@@ -28,7 +28,6 @@
 #include "lbm/run/colour_gradient_run.hpp"
 #include "lbm/run/free_surface_model.hpp"
 #include "lbm/run/machine.hpp"
-#include "lbm/run/ranks.hpp"
 #include "lbm/run/run_loop.hpp"
 #include "lbm/run/scene_geometry.hpp"
 #include "lbm/run/signals.hpp"
