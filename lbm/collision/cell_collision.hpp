@@ -9,8 +9,8 @@
 ///     cell's fill, else 1);
 ///  2. Pi* = sum c c f - drho c_s^2 I - rho u u - c (F u + u F) (KernelParams::guo_second_moment), its deviatoric norm
 ///     Q, P = max(c_s^2 drho, floor);
-///  3. tau+ from the rheology, clipped to [tau_min, tau_max] (clips reported), floored in interface
-///     cells;
+///  3. omega+ = 1/tau+ from the rheology, clipped to [1/tau_max, 1/tau_min] (clips reported),
+///     capped at 1/tau_min_interface in interface cells;
 ///  4. TRT: g*_i = f_i - w+ (f_i^+ - g_i^eq+) - w- (f_i^- - g_i^eq-) + (1 - w+/2) F_i^+ + (1 - w-/2) F_i^-
 ///     for the moving pairs; the rest population closes the mass balance exactly (summed in double).
 ///     Optionally (KernelParams::tau_bulk > 0) the bulk mode, the trace of Pi*, relaxes with
@@ -41,13 +41,14 @@ namespace lbm {
 /// The per-sweep constants of the collision, in the storage precision.
 template <Real T>
 struct CollisionConstants {
-  T ax, ay, az;               ///< body acceleration
-  T tau_min, tau_max, p_min;  ///< RelaxationBounds
-  T rest_shift;               ///< taken from a fluid cell's rest population (the walls' net mass)
-  T tau_min_interface;        ///< floor of tau in interface cells
-  T even_source;              ///< 1: Guo's second-moment source kept; 0: first-moment forcing
-  T stress_correction;        ///< c of the accelerating correction (-1/2) or 0 (first moment)
-  T omega_bulk;               ///< 1/tau_bulk: the bulk mode relaxes apart; 0: plain TRT
+  T ax, ay, az;            ///< body acceleration
+  T omega_min, omega_max;  ///< 1/tau_max, 1/tau_min (RelaxationBounds)
+  T p_min;                 ///< RelaxationBounds::p_min
+  T rest_shift;            ///< taken from a fluid cell's rest population (the walls' net mass)
+  T omega_max_interface;   ///< 1 / the floor of tau in interface cells
+  T even_source;           ///< 1: Guo's second-moment source kept; 0: first-moment forcing
+  T stress_correction;     ///< c of the accelerating correction (-1/2) or 0 (first moment)
+  T omega_bulk;            ///< 1/tau_bulk: the bulk mode relaxes apart; 0: plain TRT
   /// A rotating frame (collision/body_force.hpp; used by the kernels instantiated with Rot):
   /// its rate, rate squared and change per step, and r of cell (0, 0) of the box.
   T omega, omega2, domega, ox, oy;
@@ -81,16 +82,20 @@ LBM_INLINE CellCollision<T> collide_cell(const T (&f)[D3Q19::Q], T (&g)[D3Q19::Q
                                          T ry = T(0)) {
   using L = D3Q19;
   const T cs2 = T(L::cs2);
-  T drho = 0, jx = 0, jy = 0, jz = 0;
+  T drho = f[0], jx = 0, jy = 0, jz = 0;
   T pxx = 0, pyy = 0, pzz = 0, pxy = 0, pxz = 0, pyz = 0;
-  // Only the nonzero velocity components enter (add_scaled: no instruction for a zero one).
-  unroll<0, L::Q>([&](auto ic) LBM_INLINE_LAMBDA {
-    constexpr int i = ic;
+  // On the sum and difference of each pair (i, opposite i = i + 1): the second moment is even in
+  // c_i, the momentum odd, so each pair adds once (a third fewer additions than population by
+  // population). Only the nonzero velocity components enter (add_scaled: no instruction for a
+  // zero one).
+  unroll<1, L::Q, 2>([&](auto ic) LBM_INLINE_LAMBDA {
+    constexpr int i = ic, ib = i + 1;
     constexpr int cx = L::c[i][0], cy = L::c[i][1], cz = L::c[i][2];
-    drho += f[i];
-    add_scaled<cx>(jx, f[i]), add_scaled<cy>(jy, f[i]), add_scaled<cz>(jz, f[i]);
-    add_scaled<cx * cx>(pxx, f[i]), add_scaled<cy * cy>(pyy, f[i]), add_scaled<cz * cz>(pzz, f[i]);
-    add_scaled<cx * cy>(pxy, f[i]), add_scaled<cx * cz>(pxz, f[i]), add_scaled<cy * cz>(pyz, f[i]);
+    const T sum = f[i] + f[ib], diff = f[i] - f[ib];
+    drho += sum;
+    add_scaled<cx>(jx, diff), add_scaled<cy>(jy, diff), add_scaled<cz>(jz, diff);
+    add_scaled<cx * cx>(pxx, sum), add_scaled<cy * cy>(pyy, sum), add_scaled<cz * cz>(pzz, sum);
+    add_scaled<cx * cy>(pxy, sum), add_scaled<cx * cz>(pxz, sum), add_scaled<cy * cz>(pyz, sum);
   });
   const T rho = T(1) + drho;
   const T inv_rho = T(1) / rho;
@@ -126,26 +131,34 @@ LBM_INLINE CellCollision<T> collide_cell(const T (&f)[D3Q19::Q], T (&g)[D3Q19::Q
   const T P_raw = cs2 * drho;
   const CellStress<T> cell{Q, rho, std::max(P_raw, p_floor)};
 
+  // The rheology gives omega+ = 1/tau+ (rheology/relaxation.hpp), clipped in omega: the same
+  // bounds as tau_min, tau_max, without a division for the clip.
   int clip = 0;
-  T tau = clip_tau(rheology.tau(n, cell, tau_prev), k.tau_min, k.tau_max, clip);
+  T wp = clip_omega(relaxation_rate(rheology, n, cell, tau_prev), k.omega_min, k.omega_max, clip);
   // A cell governed by the law (not clipped) whose inertial number lies outside the law's
   // well-posed range (rheology/well_posedness.hpp) is counted: bit 2 of the clip code. Both tests
   // are evaluated (&, not &&): a short-circuit keeps GCC from vectorising the cell loop, which then
   // runs 4x slower (lbm_bench --model trt_mu_i).
-  if constexpr (requires { rheology.ill_posed(cell, tau); })
-    clip |= int((clip == 0) & rheology.ill_posed(cell, tau)) << 2;
-  if (interface && tau < k.tau_min_interface) tau = k.tau_min_interface;
-  const T wp = T(1) / tau;
-  const T wm = collision.omega_minus(tau);
+  if constexpr (requires { rheology.ill_posed(cell, wp); })
+    clip |= int((clip == 0) & rheology.ill_posed(cell, wp)) << 2;
+  if (interface) wp = std::min(wp, k.omega_max_interface);
+  const T tau = T(1) / wp;
+  const T wm = collision.omega_minus(wp);
   const T kp = T(1) - T(0.5) * wp, km = T(1) - T(0.5) * wm;
 
   // Moving populations in pairs; the rest population then closes the mass balance exactly:
   // in float the rounding of the equilibrium's second-order terms does not cancel, and without
   // the closure leaves a systematic mass drift (1e-6 per 2e4 steps in a sloshing tank).
-  // In double the incoming mass summed in the same order is drho itself (bit for bit): not
-  // summed twice.
+  //  - double: g_0 = drho - sum of the stored moving g_i, summed in double (drho is the incoming
+  //    mass, the same pair sums bit for bit);
+  //  - float: g_0 = f_0 + sum_i (f_i - g_i), each difference taken from the stored values, so
+  //    that it holds the rounding of g_i; the differences are the small collision changes, so
+  //    their own rounding in float is far below that of one population, and no population is
+  //    converted to double (the drift bound 1e-6 holds with two orders to spare:
+  //    tests/verification/free_surface_test.cpp).
   constexpr bool wide = std::is_same_v<T, double>;
-  double moved = 0, mass_in = wide ? 0.0 : double(f[0]);
+  [[maybe_unused]] double moved = 0;
+  [[maybe_unused]] T change = 0;
   // Per pair (i, opposite i = i + 1): the even and odd parts of the equilibrium and of Guo's term
   // (c_i.u and c_i.F are odd in c_i), from their shared parts.
   const T eq_base = drho - T(1.5) * rho * usq;
@@ -159,7 +172,7 @@ LBM_INLINE CellCollision<T> collide_cell(const T (&f)[D3Q19::Q], T (&g)[D3Q19::Q
   unroll<1, L::Q, 2>([&](auto ic) LBM_INLINE_LAMBDA {
     constexpr int i = ic, ib = i + 1;
     const T cu = dot_c<i>(ux, uy, uz), cf = dot_c<i>(fx, fy, fz);
-    const T fp = T(0.5) * (f[i] + f[ib]), fm = T(0.5) * (f[i] - f[ib]);
+    const T fp = T(0.5) * (f[i] + f[ib]), fm = T(0.5) * (f[i] - f[ib]);  // the moments' pair sums
     const EvenOdd<T> e = equilibrium_pair<i>(eq_base, rho, cu);
     const GuoTerms<T> F = guo_pair<i>(guo_base, cu, cf);
     constexpr bool diagonal = L::c[i][0] * L::c[i][0] + L::c[i][1] * L::c[i][1] + L::c[i][2] * L::c[i][2] == 2;
@@ -169,14 +182,16 @@ LBM_INLINE CellCollision<T> collide_cell(const T (&f)[D3Q19::Q], T (&g)[D3Q19::Q
     const T out_i = f[i] + dp + dm, out_b = f[ib] + dp - dm;
     g[i] = out_i;
     g[ib] = out_b;
-    moved += double(out_i) + double(out_b);
-    if constexpr (!wide) {
-      mass_in += double(f[i]);
-      mass_in += double(f[ib]);
-    }
+    if constexpr (wide)
+      moved += out_i + out_b;
+    else
+      change += (f[i] - out_i) + (f[ib] - out_b);
   });
-  if constexpr (wide) mass_in = drho;
-  g[0] = T(mass_in - moved);  // = f0 - w+ (f0 - f0^eq) + (1 - w+/2) F0^+ up to round-off
+  // = f0 - w+ (f0 - f0^eq) + (1 - w+/2) F0^+ up to round-off
+  if constexpr (wide)
+    g[0] = drho - moved;
+  else
+    g[0] = f[0] + change;
   return {tau, Q, rho, P_raw, wp, {dxx, dyy, dzz, pxy, pxz, pyz}, clip};
 }
 
@@ -186,11 +201,11 @@ inline CollisionConstants<T> collision_constants(const Params& p, bool second_mo
   return {T(p.ax),
           T(p.ay),
           T(p.az),
-          T(p.bounds.tau_min),
-          T(p.bounds.tau_max),
+          T(1 / p.bounds.tau_max),
+          T(1 / p.bounds.tau_min),
           T(p.bounds.p_min),
           T(p.rest_shift),
-          T(p.interface_tau_min),
+          T(1 / p.interface_tau_min),
           second_moment ? T(1) : T(0),
           second_moment ? T(-0.5) : T(0),
           p.tau_bulk > 0 ? T(1 / p.tau_bulk) : T(0),

@@ -16,19 +16,20 @@ namespace lbm {
 struct TRT {
   static constexpr const char* name = "trt";
   double magic = 3.0 / 16.0;  ///< Lambda = (tau+ - 1/2)(tau- - 1/2)
+  /// omega- from omega+: 1 / tau- with tau- = 1/2 + Lambda / (tau+ - 1/2) and tau+ = 1 / omega+,
+  /// i.e. 2 (2 - omega+) / (2 - omega+ + 4 Lambda omega+): one division.
   template <class T>
-  LBM_INLINE T omega_minus(T tau_plus) const {
-    // 1 / tau-, tau- = 1/2 + Lambda / (tau+ - 1/2): one division.
-    const T a = tau_plus - T(0.5);
-    return a / (T(0.5) * a + T(magic));
+  LBM_INLINE T omega_minus(T omega_plus) const {
+    const T a = T(2) - omega_plus;
+    return T(2) * a / (a + T(4 * magic) * omega_plus);
   }
 };
 
 struct BGK {
   static constexpr const char* name = "bgk";
   template <class T>
-  LBM_INLINE T omega_minus(T tau_plus) const {
-    return T(1) / tau_plus;
+  LBM_INLINE T omega_minus(T omega_plus) const {
+    return omega_plus;
   }
 };
 

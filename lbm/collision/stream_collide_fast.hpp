@@ -309,14 +309,18 @@ ClipCounts stream_collide_fast(std::type_identity_t<const PdfField<T>>* src, Pdf
   // every input; the runs of fluid cells need the general path only for the per-cell extras.
   using detail::Extras;
   const bool all = out.shear_rate || out.pressure || out.stress || (!tau_prev != !out.tau);
-  auto sweep = [&]<bool Rot>() {
-    if (all) return detail::fast_sweep<T, S, Extras::kAll, Rot>(src, dst, ranges, a, k, collision, rheology);
-    if (tau_prev) return detail::fast_sweep<T, S, Extras::kTau, Rot>(src, dst, ranges, a, k, collision, rheology);
-    return detail::fast_sweep<T, S, Extras::kNone, Rot>(src, dst, ranges, a, k, collision, rheology);
-  };
-  // A rotating frame's body force depends on each cell's position: its own instantiation, so that
-  // the lab frame's kernel does not compute it.
-  return p.body.rotating() ? sweep.template operator()<true>() : sweep.template operator()<false>();
+  // A grain law's solve is fixed before the sweep (rheology/relaxation.hpp: FixedSolve), so that
+  // the vectorised loop does not branch on it.
+  return with_fixed_solve(rheology, [&](const auto& law) {
+    auto sweep = [&]<bool Rot>() {
+      if (all) return detail::fast_sweep<T, S, Extras::kAll, Rot>(src, dst, ranges, a, k, collision, law);
+      if (tau_prev) return detail::fast_sweep<T, S, Extras::kTau, Rot>(src, dst, ranges, a, k, collision, law);
+      return detail::fast_sweep<T, S, Extras::kNone, Rot>(src, dst, ranges, a, k, collision, law);
+    };
+    // A rotating frame's body force depends on each cell's position: its own instantiation, so
+    // that the lab frame's kernel does not compute it.
+    return p.body.rotating() ? sweep.template operator()<true>() : sweep.template operator()<false>();
+  });
 }
 
 }  // namespace lbm

@@ -32,6 +32,22 @@ LBM_INLINE T clip_tau(T tau, T tau_min, T tau_max, int& clip) {
   return tau;
 }
 
+/// The same bounds on omega = 1/tau (the collision's form): omega kept in [omega_min, omega_max]
+/// = [1/tau_max, 1/tau_min], with the same codes (an unyielded cell has omega 0; NaN takes code 2).
+template <class T>
+LBM_INLINE T clip_omega(T omega, T omega_min, T omega_max, int& clip) {
+  clip = 0;
+  if (!(omega >= omega_min)) {
+    clip = omega == T(0) ? 3 : 2;
+    return omega_min;
+  }
+  if (omega > omega_max) {
+    clip = 1;
+    return omega_max;
+  }
+  return omega;
+}
+
 /// Cells clipped in the last step.
 struct ClipCounts {
   std::int64_t at_min = 0;     ///< tau raised to tau_min

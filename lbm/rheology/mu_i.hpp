@@ -11,7 +11,10 @@
 ///   A x^2 + B x - C = 0,  A = Q k / 2,  B = P mu_m k - (Q/2)(k - I0),  C = I0 (Q/2 - P mu_s).
 /// For Q/2 <= mu_s P the cell is unyielded (tau -> tau_max). Otherwise C > 0, A > 0 and the
 /// positive root is unique; it is taken in the cancellation-free form 2C / (B + sqrt(B^2 + 4AC))
-/// when B > 0 (the textbook form loses an order of magnitude in double).
+/// when B > 0 (the textbook form loses an order of magnitude in double). The collision needs
+/// omega = 1/tau = 2x: the balance multiplied through by D = rho sqrt(P/rho_p) (k = 3 d Q / D) is
+/// solved for omega directly, with one division (the root) and one square root besides D's, and
+/// the well-posedness test compares I D with the bounds times D (no division either).
 #pragma once
 
 #include <cmath>
@@ -28,18 +31,17 @@ LBM_INLINE T inertial_k(double d, double rho_p, const CellStress<T>& s) {
   return T(3) * T(d) * s.Q / (s.rho * std::sqrt(s.P * T(1.0 / rho_p)));
 }
 
-/// The tau of the positive root x = 1/(2 tau) of A x^2 + B x - C = 0, with
-/// B = P mu_m k - (Q/2)(k - I0) and C = I0 (Q/2 - P mu_s) (a yielded cell: C > 0), in the
-/// cancellation-free form when B > 0; x = num / den, so tau = den / (2 num): one division.
+/// The positive root omega = 2x (x = 1/(2 tau)) of A x^2 + B x - C = 0 for a yielded cell (A > 0,
+/// C > 0), each coefficient multiplied by the same positive factor (mu(I): D, the inertial scale),
+/// in the cancellation-free form 4C / (B + sqrt(B^2 + 4AC)) when B > 0: one division, one root.
+/// 0 where `yielded` is false. (The quotient's operands are selected, not the quotient: a select
+/// after the division made GCC branch around it, and the float cell loop then ran scalar.)
 template <class T>
-LBM_INLINE T quadratic_tau(const CellStress<T>& s, T k, T A, T mu_s, T mu_m, T I0) {
-  const T half_q = T(0.5) * s.Q;
-  const T B = s.P * mu_m * k - half_q * (k - I0);
-  const T C = I0 * (half_q - s.P * mu_s);
+LBM_INLINE T quadratic_omega(T A, T B, T C, bool yielded = true) {
   const T disc = std::sqrt(B * B + T(4) * A * C);
-  const T num = B > T(0) ? T(2) * C : disc - B;
-  const T den = B > T(0) ? B + disc : T(2) * A;
-  return T(0.5) * den / num;
+  const T num = B > T(0) ? T(4) * C : disc - B;
+  const T den = B > T(0) ? B + disc : A;
+  return (yielded ? num : T(0)) / (yielded ? den : T(1));
 }
 
 struct MuI {
@@ -56,25 +58,34 @@ struct MuI {
   double mu_of_I(double I) const { return I > 0 ? mu_s + (mu_m - mu_s) / (1.0 + I0 / I) : mu_s; }
   double dmu_dI(double I) const { return (mu_m - mu_s) * I0 / ((I + I0) * (I + I0)); }
 
-  /// True if the cell, at this tau, has its inertial number outside the well-posed range.
+  /// True if the cell, relaxing at omega = 1/tau, has its inertial number outside the well-posed range.
   template <class T>
-  LBM_INLINE bool ill_posed(const CellStress<T>& s, T tau) const {
-    return law_ill_posed(*this, s, tau);
+  LBM_INLINE bool ill_posed(const CellStress<T>& s, T omega) const {
+    return law_ill_posed(*this, s, omega);
   }
-
   /// Each solve is branch-free, so that a loop over cells vectorises (an unselected lane's NaN or
   /// infinity is discarded); the choice of solve is the same for every cell, so the compiler takes
-  /// it out of the loop.
+  /// it out of the loop. omega = 1/tau is what the collision needs (0: unyielded).
+  template <class T>
+  LBM_INLINE T omega(index_t, const CellStress<T>& s, T tau_prev) const {
+    if (solve == TauSolve::kLagged) return T(1) / tau_lagged(s, tau_prev);
+    return omega_exact(s);
+  }
   template <class T>
   LBM_INLINE T tau(index_t, const CellStress<T>& s, T tau_prev) const {
-    return law_tau(*this, s, tau_prev);
+    if (solve == TauSolve::kLagged) return tau_lagged(s, tau_prev);
+    return T(1) / omega_exact(s);
   }
-  /// The positive root of A x^2 + B x - C = 0, x = 1/(2 tau); unyielded below mu_s P.
+  /// The positive root of the balance in omega = 2x, multiplied through by D = rho sqrt(P/rho_p)
+  /// (k = a Q / D, a = 3 d): A D = a Q^2 / 2, B D = a Q P mu_m - (Q/2)(a Q - I0 D),
+  /// C D = I0 D (Q/2 - P mu_s); no division for k. 0 (tau infinite) below mu_s P.
   template <class T>
-  LBM_INLINE T tau_exact(const CellStress<T>& s) const {
-    const T half_q = T(0.5) * s.Q, k = inertial_k(d, rho_p, s);
-    const T tau = quadratic_tau(s, k, half_q * k, T(mu_s), T(mu_m), T(I0));
-    return half_q <= s.P * T(mu_s) ? infinite_tau<T>() : tau;
+  LBM_INLINE T omega_exact(const CellStress<T>& s) const {
+    const T half_q = T(0.5) * s.Q, aq = T(3 * d) * s.Q, D = inertial_scale(T(1 / rho_p), s), i0 = T(I0);
+    const T A = half_q * aq;
+    const T B = aq * s.P * T(mu_m) - half_q * (aq - i0 * D);
+    const T C = i0 * D * (half_q - s.P * T(mu_s));
+    return quadratic_omega(A, B, C, half_q > s.P * T(mu_s));
   }
   /// The strain rate from the previous tau, then tau from the viscosity.
   template <class T>

@@ -95,8 +95,8 @@ struct MuIRegularised {
   }
 
   template <class T>
-  LBM_INLINE bool ill_posed(const CellStress<T>& s, T tau) const {
-    return law_ill_posed(*this, s, tau);
+  LBM_INLINE bool ill_posed(const CellStress<T>& s, T omega) const {
+    return law_ill_posed(*this, s, omega);
   }
 
   template <class T>
@@ -110,7 +110,8 @@ struct MuIRegularised {
     const T ms = T(mu_s), in1 = T(I_N1);
     const T k = inertial_k(d, rho_p, s);
     // Upper branch: the quadratic with the mu_inf I^2 term in A.
-    const T tau_upper = quadratic_tau(s, k, half_q * k + s.P * T(mu_inf) * k * k, ms, T(mu_m), T(I0));
+    const T tau_upper = T(1) / quadratic_omega(half_q * k + s.P * T(mu_inf) * k * k,
+                                               s.P * T(mu_m) * k - half_q * (k - T(I0)), T(I0) * (half_q - s.P * ms));
     // Lower branch: Newton on the stress ratio m, from the smaller of s (x = 0) and mu(I_N1),
     // both above the root and in the convex range.
     const T ratio = half_q / s.P;

@@ -411,7 +411,7 @@ class ColourGradientSolver {
       const T nu = density_.viscosity(density_.phi(rr, rb), nu_grains, nu_b);
       if (outputs_.viscosity) outputs_.viscosity[k] = nu;
       const T tau = T(3) * nu + T(0.5);
-      const T wp = T(1) / tau, wm = trt.omega_minus(tau);
+      const T wp = T(1) / tau, wm = trt.omega_minus(wp);
       const T usq = ux * ux + uy * uy + uz * uz, uf = ux * force[0] + uy * force[1] + uz * force[2];
       // The velocity-free part of the moving equilibria is 3 p w_i (rho w_i when p = rho / 3).
       const T p3 = matched ? rho : T(3) * density_.pressure(rr, rb);

@@ -168,7 +168,8 @@ def main():
         rs = [r for r in runs if r["case"] == c]
         ended = [r for r in rs if r["exit"] == 0]
         want = files[c].get("regime")
-        regime = sum(1 for r in ended if want is None or r["regime"] == want)
+        allowed = want if isinstance(want, list) else [want]
+        regime = sum(1 for r in ended if want is None or r["regime"] in allowed)
         bulk = [r["bulk_excursion"] / r["budget"] for r in ended]
         allc = [r["excursion"] / r["budget"] for r in ended]
         bulk_sound = sum(1 for r in ended if r["bulk_excursion"] <= r["budget"] and r["bulk_mach"] < 0.3)

@@ -81,8 +81,10 @@ def run_case(name, precision, work):
         drift = summary.get("mass_drift_rel")
         if drift is None or not drift < DRIFT_BOUND[precision]:
             problems.append(f"mass drift {drift} not below {DRIFT_BOUND[precision]}")
-        if "regime" in exp and summary.get("regime") != exp["regime"]:
-            problems.append(f"regime {summary.get('regime')}, expected {exp['regime']}")
+        if "regime" in exp:
+            allowed = exp["regime"] if isinstance(exp["regime"], list) else [exp["regime"]]
+            if summary.get("regime") not in allowed:
+                problems.append(f"regime {summary.get('regime')}, expected {' or '.join(allowed)}")
         for key, (lo, hi) in exp.get("outcome", {}).items():
             v = lookup(summary, key)
             if v is None or not lo <= v <= hi:

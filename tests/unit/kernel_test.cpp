@@ -41,6 +41,21 @@ std::array<double, 4> totals(const Solver& s) {
   return t;
 }
 
+// omega- from omega+ keeps the TRT product Lambda = (tau+ - 1/2)(tau- - 1/2) over the whole tau
+// range of a grain law; BGK's omega- is omega+.
+TEST(Kernel, TrtOmegaMinusKeepsLambda) {
+  const TRT trt;
+  for (double tau = 0.500001; tau < 1e5; tau *= 1.37) {
+    const double wp = 1 / tau, wm = trt.omega_minus(wp);
+    // 2 - omega+ = 2 (tau+ - 1/2) / tau+ carries the rounding of omega+ relative to tau+ - 1/2, and
+    // the check's own 1/omega- - 1/2 = Lambda / (tau+ - 1/2) that of omega-: the bound grows at
+    // either end of the range (4e-10 at tau+ = 0.500001, 1e-11 at tau+ = 1e4).
+    const double a = tau - 0.5, bound = 4e-16 * (1 / a + a / trt.magic) + 1e-14;
+    EXPECT_NEAR(a * (1 / wm - 0.5) / trt.magic, 1.0, bound) << "tau+ " << tau;
+  }
+  EXPECT_EQ(BGK{}.omega_minus(0.7), 0.7);
+}
+
 TEST(Kernel, ConservesMassAndAddsTheForceToMomentum) {
   MuI m;
   m.d = 2, m.rho_p = 1 / 0.6;

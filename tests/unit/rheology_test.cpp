@@ -4,9 +4,12 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
+#include <vector>
 
 #include "lbm/rheology/bingham.hpp"
+#include "lbm/rheology/bounds.hpp"
 #include "lbm/rheology/mu_i.hpp"
 #include "lbm/rheology/mu_i_regularised.hpp"
 #include "lbm/rheology/well_posedness.hpp"
@@ -168,6 +171,77 @@ TEST(BinghamClosedForm, MatchesConvergedIteration) {
     worst = std::max(worst, std::abs(tau / double(0.5L / x) - 1));
   }
   EXPECT_LT(worst, 1e-12) << "Bingham closed form vs bisection: worst relative difference " << worst << ", bound 1e-12";
+}
+
+// The kernels solve mu(I) for omega = 1/tau with every coefficient multiplied by D = rho sqrt(P/rho_p)
+// (products of Q and P down to 1e-16 and below): in float the root must track the double one over
+// the states a drum has, from the pressure floor (1e-8) to the bottom of a deep bed.
+TEST(MuIClosedForm, FloatRootTracksDouble) {
+  std::mt19937_64 rng(99);
+  auto log_uniform = [&](double a, double b) {
+    return std::exp(std::uniform_real_distribution<double>(std::log(a), std::log(b))(rng));
+  };
+  MuI m;
+  m.d = 0.35, m.rho_p = 1.0 / 0.6;
+  double worst = 0;
+  int tested = 0;
+  for (int k = 0; k < 20000; ++k) {
+    const double P = log_uniform(1e-8, 1e-2), Q = 2 * P * log_uniform(0.4, 50.0);
+    const double rho = std::uniform_real_distribution<double>(0.97, 1.03)(rng);
+    if (Q / 2 <= P * m.mu_s) continue;
+    // The same (float) state in both precisions: the root's own rounding, not that of its inputs
+    // (near yield, C ~ Q/2 - mu_s P, rounding Q and P to float alone moves the root by 2e-6).
+    const float qf = float(Q), rf = float(rho), pf = float(P);
+    const float wf = m.omega_exact<float>({qf, rf, pf});
+    const double wd = m.omega_exact<double>({double(qf), double(rf), double(pf)});
+    worst = std::max(worst, std::abs(double(wf) / wd - 1));
+    ++tested;
+  }
+  std::printf("mu(I) omega root: %d yielded states, worst relative float-double difference %.2e\n", tested, worst);
+  EXPECT_GT(tested, 10000);
+  EXPECT_LT(worst, 1e-5) << "float root vs double root (a few times the worst seen)";
+}
+
+// The well-posedness test multiplied through by D (no division) against the inertial number itself.
+TEST(WellPosedness, TestInOmegaAgreesWithTheInertialNumber) {
+  std::mt19937_64 rng(5);
+  auto log_uniform = [&](double a, double b) {
+    return std::exp(std::uniform_real_distribution<double>(std::log(a), std::log(b))(rng));
+  };
+  MuI m;
+  m.d = 0.35, m.rho_p = 1.0 / 0.6, m.wp_lo = 0.0389, m.wp_hi = 0.717;
+  int outside = 0, inside = 0;
+  for (int k = 0; k < 20000; ++k) {
+    const double P = log_uniform(1e-8, 1e-2), Q = log_uniform(1e-9, 1e-1), rho = 1.0, w = log_uniform(1e-4, 1.9);
+    const double I = m.d * shear_rate_from_stress(Q, rho, 1 / w) / std::sqrt(P / m.rho_p);
+    if (std::abs(I / m.wp_lo - 1) < 1e-9 || std::abs(I / m.wp_hi - 1) < 1e-9) continue;  // on a bound
+    const bool expected = I < m.wp_lo || I > m.wp_hi;
+    EXPECT_EQ(m.ill_posed<double>({Q, rho, P}, w), expected) << "I = " << I;
+    (expected ? outside : inside) += 1;
+  }
+  EXPECT_GT(outside, 1000);
+  EXPECT_GT(inside, 1000);
+}
+
+// clip_omega is clip_tau on omega = 1/tau: the same code for every tau, the bounds included, and
+// the clipped omega the reciprocal of the clipped tau.
+TEST(RelaxationBounds, ClipInOmegaIsClipInTau) {
+  std::mt19937_64 rng(3);
+  const double tau_min = 0.52, tau_max = 1143.0;
+  std::vector<double> taus = {tau_min,     tau_max, 0.5000001, 1e300, std::numeric_limits<double>::infinity(),
+                              std::nan("")};
+  for (int k = 0; k < 10000; ++k)
+    taus.push_back(0.5 + std::exp(std::uniform_real_distribution<double>(std::log(1e-4), std::log(1e5))(rng)));
+  for (const double tau : taus) {
+    int ct = -1, cw = -1;
+    const double t = clip_tau(tau, tau_min, tau_max, ct);
+    const double w = clip_omega(1 / tau, 1 / tau_max, 1 / tau_min, cw);
+    const bool on_bound = std::abs(tau / tau_min - 1) < 1e-15 || std::abs(tau / tau_max - 1) < 1e-15;
+    if (!on_bound) {
+      EXPECT_EQ(cw, ct) << "tau " << tau;
+    }
+    EXPECT_NEAR(w * t, 1.0, 1e-15) << "tau " << tau;
+  }
 }
 
 }  // namespace
