@@ -41,24 +41,31 @@ void for_each_listed(const std::vector<index_t>& list, Fn&& fn, std::ptrdiff_t s
   for (std::ptrdiff_t k = 0; k < count; ++k) fn(list[std::size_t(k)]);
 }
 
+/// The cells x + c_i of the 19 directions of D3Q19 (nb[0] is the cell itself), wrapped
+/// periodically: the wrapped coordinates x - 1, x, x + 1 (and y, z) once, no division per
+/// neighbour.
+inline void neighbour_indices(const Grid& g, int x, int y, int z, index_t (&nb)[D3Q19::Q]) {
+  const index_t xs[3] = {Grid::wrap_near(x - 1, g.nx), x, Grid::wrap_near(x + 1, g.nx)};
+  const index_t ys[3] = {index_t(g.nx) * Grid::wrap_near(y - 1, g.ny), index_t(g.nx) * y,
+                         index_t(g.nx) * Grid::wrap_near(y + 1, g.ny)};
+  const index_t plane = index_t(g.nx) * g.ny;
+  const index_t zs[3] = {plane * Grid::wrap_near(z - 1, g.nz), plane * z, plane * Grid::wrap_near(z + 1, g.nz)};
+  for (int i = 0; i < D3Q19::Q; ++i) {
+    const auto& c = D3Q19::c[i];
+    nb[i] = xs[c[0] + 1] + ys[c[1] + 1] + zs[c[2] + 1];
+  }
+}
+
 /// fn(i, neighbour index) for the 18 moving directions of D3Q19. A box one cell thick along an
 /// axis (a 2D or 1D lattice) wraps some directions back onto the cell itself; those are skipped:
 /// a cell is not its own neighbour (an isolated interface cell of a 2D box would otherwise count
 /// itself as liquid and never empty).
 template <class Fn>
 void for_each_neighbour(const Grid& g, int x, int y, int z, Fn&& fn) {
-  const index_t self = g.index(x, y, z);
-  // The wrapped coordinates x - 1, x, x + 1 (and y, z), once: no division per neighbour.
-  const index_t xs[3] = {Grid::wrap_near(x - 1, g.nx), x, Grid::wrap_near(x + 1, g.nx)};
-  const index_t ys[3] = {index_t(g.nx) * Grid::wrap_near(y - 1, g.ny), index_t(g.nx) * y,
-                         index_t(g.nx) * Grid::wrap_near(y + 1, g.ny)};
-  const index_t plane = index_t(g.nx) * g.ny;
-  const index_t zs[3] = {plane * Grid::wrap_near(z - 1, g.nz), plane * z, plane * Grid::wrap_near(z + 1, g.nz)};
-  for (int i = 1; i < D3Q19::Q; ++i) {
-    const auto& c = D3Q19::c[i];
-    const index_t nb = xs[c[0] + 1] + ys[c[1] + 1] + zs[c[2] + 1];
-    if (nb != self) fn(i, nb);
-  }
+  index_t nb[D3Q19::Q];
+  neighbour_indices(g, x, y, z, nb);
+  for (int i = 1; i < D3Q19::Q; ++i)
+    if (nb[i] != nb[0]) fn(i, nb[i]);
 }
 
 }  // namespace lbm

@@ -38,32 +38,35 @@ void reconstruct_from_gas(PdfField<T>& f, const FlagField& flags, FreeSurfaceFie
       fs.interface_cells,
       [&](index_t n) {  // list_interface_cells: this step's
         const auto [x, y, z] = g.coords(n);
-        const Macro m = stored_macro(f, n, double(fs.fill[std::size_t(n)]), body);
+        index_t nb[L::Q];  // x + c_i, once for both loops (the source of direction i is nb[opposite(i)])
+        neighbour_indices(g, x, y, z, nb);
+        const double fill = double(fs.fill[std::size_t(n)]);
+        const Macro m = stored_macro(f, n, fill, body);
         double accel[3];
         body.position_part(x, y, accel);
         const T rho = T(m.rho), ux = T(m.ux), uy = T(m.uy), uz = T(m.uz);
         const T usq = ux * ux + uy * uy + uz * uz;
         double grad[3] = {0, 0, 0};
-        for (int i = 1; i < L::Q; ++i) {
-          const index_t nb = g.neighbour(x, y, z, L::c[i][0], L::c[i][1], L::c[i][2]);
-          const double phi = (flags[nb] & kWall) ? double(fs.fill[std::size_t(n)]) : double(fs.fill[std::size_t(nb)]);
+        unroll<1, L::Q>([&](auto ic) LBM_INLINE_LAMBDA {
+          constexpr int i = ic;
+          const double phi = (flags[nb[i]] & kWall) ? fill : double(fs.fill[std::size_t(nb[i])]);
           for (int d = 0; d < 3; ++d) grad[d] += 3.0 * L::w[i] * L::c[i][d] * phi;
-        }
+        });
         const double gn = std::sqrt(grad[0] * grad[0] + grad[1] * grad[1] + grad[2] * grad[2]);
         // Only where gravity presses the cell onto the liquid below it (a . grad(phi) > 0): an
         // overhang (a film under a wall, the lip of a cataracting bed) carries no overburden.
         const double a_n =
             gn > 0 ? std::max(0.0, accel[0] * grad[0] + accel[1] * grad[1] + accel[2] * grad[2]) / gn : 0.0;
-        fs.overburden[std::size_t(n)] = T(0.5 * double(rho) * a_n * double(fs.fill[std::size_t(n)]));
-        for (int i = 1; i < L::Q; ++i) {
-          const index_t src = g.neighbour(x, y, z, -L::c[i][0], -L::c[i][1], -L::c[i][2]);
-          if (!(flags[src] & kGas)) continue;
-          const int o = L::opposite(i);
+        fs.overburden[std::size_t(n)] = T(0.5 * double(rho) * a_n * fill);
+        unroll<1, L::Q>([&](auto ic) LBM_INLINE_LAMBDA {
+          constexpr int i = ic, o = L::opposite(i);
+          const index_t src = nb[o];
+          if (!(flags[src] & kGas)) return;
           f(src, i) = equilibrium_shifted<T>(i, T(0), T(1), ux, uy, uz, usq) +
                       equilibrium_shifted<T>(o, T(0), T(1), ux, uy, uz, usq) - f(n, o);
-        }
+        });
       },
-      128);  // about a thousand cycles per cell: worth two threads from a few hundred cells
+      128);  // hundreds of cycles per cell: worth two threads from a few hundred cells
 }
 
 }  // namespace lbm
