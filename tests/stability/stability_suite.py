@@ -95,8 +95,9 @@ def run_case(name, precision, work):
         state = f"exit {p.returncode}"
         problems.append(p.stderr.strip()[-2000:])
     expected = exp["status"][precision]
-    if state != expected:
-        problems.append(f"state {state}, expected {expected}: if this is progress, update "
+    allowed = expected if isinstance(expected, list) else [expected]  # a list: a case on the edge
+    if state not in allowed:
+        problems.append(f"state {state}, expected {' or '.join(allowed)}: if this is progress, update "
                         "cases/stability/expectations.toml and docs/stability.md")
     st = summary.get("stability", {})
     lat = summary.get("lattice", {})
