@@ -64,8 +64,9 @@ struct MuI {
     return law_ill_posed(*this, s, omega);
   }
   /// Each solve is branch-free, so that a loop over cells vectorises (an unselected lane's NaN or
-  /// infinity is discarded); the choice of solve is the same for every cell, so the compiler takes
-  /// it out of the loop. omega = 1/tau is what the collision needs (0: unyielded).
+  /// infinity is discarded); the fast kernels fix the choice of solve per sweep (FixedSolve,
+  /// rheology/relaxation.hpp) instead of branching on it here. omega = 1/tau is what the collision
+  /// needs (0: unyielded).
   template <class T>
   LBM_INLINE T omega(index_t, const CellStress<T>& s, T tau_prev) const {
     if (solve == TauSolve::kLagged) return T(1) / tau_lagged(s, tau_prev);

@@ -70,7 +70,7 @@ LBM_INLINE bool law_ill_posed(const Law& law, const CellStress<T>& s, T omega) {
   return outside_range(T(law.d), T(1 / law.rho_p), T(law.wp_lo), T(law.wp_hi), s, omega);
 }
 /// A grain law's tau by the solve it names (law.solve): exact, or from the previous step's tau.
-/// The choice is the same for every cell, so the compiler takes it out of a vectorised loop.
+/// The fast kernels do not branch on the solve per cell: they fix it per sweep (FixedSolve below).
 template <class Law, class T>
 LBM_INLINE T law_tau(const Law& law, const CellStress<T>& s, T tau_prev) {
   if (law.solve == TauSolve::kLagged) return law.tau_lagged(s, tau_prev);
