@@ -12,7 +12,7 @@
 ///  3. omega+ = 1/tau+ from the rheology, clipped to [1/tau_max, 1/tau_min] (clips reported),
 ///     capped at 1/tau_min_interface in interface cells;
 ///  4. TRT: g*_i = f_i - w+ (f_i^+ - g_i^eq+) - w- (f_i^- - g_i^eq-) + (1 - w+/2) F_i^+ + (1 - w-/2) F_i^-
-///     for the moving pairs; the rest population closes the mass balance exactly (summed in double).
+///     for the moving pairs; the rest population closes the mass balance exactly (below).
 ///     Optionally (KernelParams::tau_bulk > 0) the bulk mode, the trace of Pi*, relaxes with
 ///     min(tau+, tau_b) (Dellar, PRE 64 (2001) 031203): bulk viscosity zeta = (2/3) rho c_s^2
 ///     (min(tau+, tau_b) - 1/2) instead of (2/3) rho nu. In the quasi-static bed (tau+ ~ 1e3) a
@@ -154,7 +154,7 @@ LBM_INLINE CellCollision<T> collide_cell(const T (&f)[D3Q19::Q], T (&g)[D3Q19::Q
   //  - float: g_0 = f_0 + sum_i (f_i - g_i), each difference taken from the stored values, so
   //    that it holds the rounding of g_i; the differences are the small collision changes, so
   //    their own rounding in float is far below that of one population, and no population is
-  //    converted to double (the drift bound 1e-6 holds with two orders to spare:
+  //    converted to double (the drift stays three orders below its bound 1e-6:
   //    tests/verification/free_surface_test.cpp).
   constexpr bool wide = std::is_same_v<T, double>;
   [[maybe_unused]] double moved = 0;
