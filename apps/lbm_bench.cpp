@@ -286,9 +286,9 @@ Result bench_drum(int nx, int nz, int repeat) {
   res.step_s = best / double(steps);
   res.mlups = double(cells) / res.step_s / 1e6;
   res.mflups = double(solver.flags().count(lbm::kLiquid)) / res.step_s / 1e6;
-  // Per liquid cell: the pull kernel's populations (A read, B written and write-allocated), the
-  // flag, and the free-surface fields an interface cell reads and writes (mass, fill, overburden).
-  res.bytes_per_cell = 3 * 19 * int(sizeof(T)) + 1;
+  // Per liquid cell: the populations (in place: read and written back; the reference's two
+  // lattices: A read, B written and write-allocated) and the flag.
+  res.bytes_per_cell = (reference ? 3 : 2) * 19 * int(sizeof(T)) + 1;
   return res;
 }
 
@@ -340,8 +340,8 @@ int bench_distributed(int nx, int nz, int steps, const std::string& json) {
                                      std::string("numerics.precision=") + (sizeof(T) == 8 ? "double" : "float")});
   const lbm::Scene sc = lbm::build_scene(c);
   const par::Block b = lbm::run::rank_block(sc, comm);
-  par::Distributed<lbm::FreeSurfaceSolver<T, lbm::TRT, lbm::MuI>> d(sc.setup, b, comm, lbm::TRT{},
-                                                                    std::get<lbm::MuI>(sc.law));
+  par::Distributed<lbm::FreeSurfaceSolver<T, lbm::TRT, lbm::MuI, lbm::Kernel::kFast, lbm::Layout::kTwoLattice>> d(
+      sc.setup, b, comm, lbm::TRT{}, std::get<lbm::MuI>(sc.law));
   d.initialise(sc.initial);
   d.run(std::max(1, steps / 10));  // warm-up
   comm.barrier();

@@ -42,8 +42,9 @@ WallLoad wall_load(const LinkList& list, const Pdf& f, double speed, const BodyF
     const index_t x = list.cells[k];
     if (flags && !flags->is_liquid(x)) continue;
     T ret[kMaxCellLinks], out[kMaxCellLinks];
-    const int count =
-        cell_returns(list, k, f, cell_density(f, x), body, a, hydro, speed, flags, contact, fill, ret, out);
+    index_t nb[L::Q];
+    const T rho_x = boundary_cell(f, x, nb);
+    const int count = cell_returns(list, k, f, nb, rho_x, body, a, hydro, speed, flags, contact, fill, ret, out);
     const auto [cx, cy, cz] = g.coords(x);
     for (int l = 0; l < count; ++l) {
       const WallLink& link = list.links[std::size_t(list.offsets[k] + l)];

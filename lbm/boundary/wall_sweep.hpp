@@ -40,6 +40,7 @@
 #include "lbm/collision/moments.hpp"
 #include "lbm/core/exact_sum.hpp"
 #include "lbm/core/types.hpp"
+#include "lbm/field/cell_loops.hpp"
 #include "lbm/field/flag_field.hpp"
 #include "lbm/field/pdf_field.hpp"
 #include "lbm/lattice/d3q19.hpp"
@@ -76,6 +77,33 @@ struct HydrostaticFactors {
   }
 };
 
+namespace detail {
+/// returned_population's arithmetic on the three populations it reads (f*_j(x), f*_i(x) and
+/// f*_j(x_ff); `second`: x_ff is liquid). Out of line, so that every layout of the populations
+/// runs this same code (GCC fuses multiply-adds per inlined copy: -ffp-contract=fast).
+template <Real T>
+[[gnu::noinline]] T returned_value(T f_xj, T f_xi, T f_ffj, bool second, const WallLink& link, T rho_x, T rho_wall,
+                                   const T a[3], const HydrostaticFactors<T>& hydro, double speed) {
+  using L = D3Q19;
+  const int j = link.dir, i = L::opposite(j);
+  const T q = T(link.q);
+  const T moving = T(6.0 * L::w[j] * link.cu_wall * speed) * rho_wall;
+  if (q == T(0.5)) return f_xj + moving;  // half-way: the split cancels; keep it exact in float
+  const T rest_j = rest_population<T>(j, rho_x, a);
+  if (q > T(0.5)) {
+    const T inv2q = T(0.5) / q;
+    const T dev_j = f_xj - rest_j, dev_i = f_xi - rest_population<T>(i, rho_x, a);
+    return rest_j + inv2q * dev_j + (T(1) - inv2q) * dev_i + inv2q * moving;
+  }
+  if (second) {
+    const T dev_ff = f_ffj - rest_population<T>(j, rho_x * hydro.h[j], a);
+    const T dev_j = f_xj - rest_j;
+    return rest_j + T(2) * q * dev_j + (T(1) - T(2) * q) * dev_ff + moving;
+  }
+  return f_xj + moving;
+}
+}  // namespace detail
+
 /// The population that returns to fluid cell x along one link. Each post-collision population is
 /// split into the hydrostatic rest state of its own cell (rest_population) and the deviation from
 /// it; the rest part is bounced back as it is and only the deviation is interpolated. Plain Bouzidi
@@ -92,41 +120,41 @@ struct HydrostaticFactors {
 /// a body force the split changes nothing (the coefficients sum to one).
 /// `hydro` holds the sweep's HydrostaticFactors of `a`; `flags` (may be null: every cell liquid)
 /// says whether the second node is gas at this step.
+/// `nb` holds the cells x + c_i (field/cell_loops.hpp neighbour_indices).
 template <class Pdf, Real T = typename Pdf::value_type>
-inline T returned_population(const Pdf& f, index_t x, const WallLink& link, T rho_x, T rho_wall, const T a[3],
-                             const HydrostaticFactors<T>& hydro, double speed, const FlagField* flags = nullptr) {
-  using L = D3Q19;
-  const int j = link.dir, i = L::opposite(j);
-  const T q = T(link.q);
-  const T moving = T(6.0 * L::w[j] * link.cu_wall * speed) * rho_wall;
-  if (q == T(0.5)) return f(x, j) + moving;  // half-way: the split cancels; keep it exact in float
-  const T rest_j = rest_population<T>(j, rho_x, a);
-  if (q > T(0.5)) {
-    const T inv2q = T(0.5) / q;
-    const T dev_j = f(x, j) - rest_j, dev_i = f(x, i) - rest_population<T>(i, rho_x, a);
-    return rest_j + inv2q * dev_j + (T(1) - inv2q) * dev_i + inv2q * moving;
-  }
-  if (link.second_fluid >= 0 && (!flags || flags->is_liquid(link.second_fluid))) {
-    const index_t ff = link.second_fluid;
-    const T dev_ff = f(ff, j) - rest_population<T>(j, rho_x * hydro.h[j], a);
-    const T dev_j = f(x, j) - rest_j;
-    return rest_j + T(2) * q * dev_j + (T(1) - T(2) * q) * dev_ff + moving;
-  }
-  return f(x, j) + moving;
+inline T returned_population(const Pdf& f, index_t x, const index_t (&nb)[D3Q19::Q], const WallLink& link, T rho_x,
+                             T rho_wall, const T a[3], const HydrostaticFactors<T>& hydro, double speed,
+                             const FlagField* flags = nullptr) {
+  const int j = link.dir, i = D3Q19::opposite(j);
+  const bool second = link.second_fluid >= 0 && (!flags || flags->is_liquid(link.second_fluid));
+  // x + c_j is the wall cell, x + c_i = x - c_j the second node, whose population j goes to x.
+  const T f_ff = second && link.q < 0.5 ? f.sent(link.second_fluid, j, x) : T(0);
+  return detail::returned_value(f.sent(x, j, nb[j]), link.q > 0.5 ? f.sent(x, i, nb[i]) : T(0), f_ff, second, link,
+                                rho_x, rho_wall, a, hydro, speed);
 }
 
-/// The populations that cell list.cells[k] (density rho_x) gets back from its wall links, in link
-/// order, into `ret` (and what it sent, f*_j, into `out`); returns the number of links. With
-/// `contact` (enabled; a free surface, so `flags` and the interface fills `fill` are given) they go
-/// through the wall contact law (boundary/wall_contact.hpp): Coulomb slip, and the air at the wall
-/// for interface cells in tension. The wall sweep writes them; the momentum exchange reads them.
-/// `hydro` holds the HydrostaticFactors of the uniform acceleration `a` (body.a); in a rotating
-/// frame the rest state is the one of the cell's own acceleration (body.position_part: gravity,
+/// The cells x + c_i of boundary cell x and its density (summed as cell_density does).
+template <class Pdf, Real T = typename Pdf::value_type>
+inline T boundary_cell(const Pdf& f, index_t x, index_t (&nb)[D3Q19::Q]) {
+  const auto [cx, cy, cz] = f.grid().coords(x);
+  neighbour_indices(f.grid(), cx, cy, cz, nb);
+  T drho = 0;
+  for (int i = 0; i < D3Q19::Q; ++i) drho += f.sent(x, i, nb[i]);
+  return T(1) + drho;
+}
+
+/// The populations that cell list.cells[k] (density rho_x, neighbours nb: boundary_cell) gets back from its wall links,
+/// in link order, into `ret` (and what it sent, f*_j, into `out`); returns the number of links. With `contact`
+/// (enabled; a free surface, so `flags` and the interface fills `fill` are given) they go through the wall contact law
+/// (boundary/wall_contact.hpp): Coulomb slip, and the air at the wall for interface cells in tension. The wall sweep
+/// writes them; the momentum exchange reads them. `hydro` holds the HydrostaticFactors of the uniform acceleration `a`
+/// (body.a); in a rotating frame the rest state is the one of the cell's own acceleration (body.position_part: gravity,
 /// centrifugal and Euler terms; the Coriolis term vanishes at rest), factors computed per cell.
 template <class Pdf, Real T = typename Pdf::value_type>
-inline int cell_returns(const LinkList& list, std::size_t k, const Pdf& f, T rho_x, const BodyForce& body, const T a[3],
-                        const HydrostaticFactors<T>& hydro, double speed, const FlagField* flags,
-                        const WallContact* contact, const T* fill, T (&ret)[kMaxCellLinks], T (&out)[kMaxCellLinks]) {
+inline int cell_returns(const LinkList& list, std::size_t k, const Pdf& f, const index_t (&nb)[D3Q19::Q], T rho_x,
+                        const BodyForce& body, const T a[3], const HydrostaticFactors<T>& hydro, double speed,
+                        const FlagField* flags, const WallContact* contact, const T* fill, T (&ret)[kMaxCellLinks],
+                        T (&out)[kMaxCellLinks]) {
   using L = D3Q19;
   const index_t x = list.cells[k], first = list.offsets[k];
   const int count = int(list.offsets[k + 1] - first);
@@ -139,14 +167,14 @@ inline int cell_returns(const LinkList& list, std::size_t k, const Pdf& f, T rho
     const HydrostaticFactors<T> local(al);
     for (int l = 0; l < count; ++l) {
       const WallLink& link = list.links[std::size_t(first + l)];
-      ret[l] = returned_population(f, x, link, rho_x, rho_w, al, local, speed, flags);
-      out[l] = f(x, link.dir);
+      ret[l] = returned_population(f, x, nb, link, rho_x, rho_w, al, local, speed, flags);
+      out[l] = f.sent(x, link.dir, nb[link.dir]);
     }
   } else {
     for (int l = 0; l < count; ++l) {
       const WallLink& link = list.links[std::size_t(first + l)];
-      ret[l] = returned_population(f, x, link, rho_x, rho_w, a, hydro, speed, flags);
-      out[l] = f(x, link.dir);
+      ret[l] = returned_population(f, x, nb, link, rho_x, rho_w, a, hydro, speed, flags);
+      out[l] = f.sent(x, link.dir, nb[link.dir]);
     }
   }
   if (!contact || !contact->enabled()) return count;
@@ -183,13 +211,15 @@ double apply_walls(const LinkList& list, Pdf& f, double speed, const BodyForce& 
     imbalance[std::size_t(k)] = 0;
     if (flags && !flags->is_liquid(x)) continue;
     T ret[kMaxCellLinks], out[kMaxCellLinks];
-    const int count = cell_returns(list, std::size_t(k), f, cell_density(f, x), body, a, hydro, speed, flags, contact,
-                                   fill, ret, out);
+    index_t nb[L::Q];
+    const T rho_x = boundary_cell(f, x, nb);
+    const int count =
+        cell_returns(list, std::size_t(k), f, nb, rho_x, body, a, hydro, speed, flags, contact, fill, ret, out);
     double net = 0;
     const index_t first = list.offsets[std::size_t(k)];
     for (int l = 0; l < count; ++l) {
       const WallLink& link = list.links[std::size_t(first + l)];
-      f(link.wall_cell, L::opposite(link.dir)) = ret[l];
+      f.sent(link.wall_cell, L::opposite(link.dir), x) = ret[l];  // the wall cell is x + c_dir
       net += double(ret[l]) - double(out[l]);
     }
     imbalance[std::size_t(k)] = (!flags || flags->is_fluid(x)) ? net : 0.0;

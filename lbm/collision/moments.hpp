@@ -34,22 +34,32 @@ struct Macro {
   double rho, ux, uy, uz;
 };
 
-template <class Pdf, Real T = typename Pdf::value_type>
-Macro stored_macro(const Pdf& f, index_t n, double force_weight, const BodyForce& body) {
+/// The macro of a cell at box coordinates (x, y) (they matter in a rotating frame only) whose
+/// stored populations are `g`.
+template <Real T>
+inline Macro macro_of(const T (&g)[D3Q19::Q], double force_weight, const BodyForce& body, int x, int y) {
   using L = D3Q19;
   double drho = 0, j[3] = {0, 0, 0};
   for (int i = 0; i < L::Q; ++i) {
-    const double v = f(n, i);
+    const double v = g[i];
     drho += v;
     for (int d = 0; d < 3; ++d) j[d] += L::c[i][d] * v;
   }
   const double rho = 1.0 + drho, h = 0.5 * force_weight;
   if (!body.rotating())
     return {rho, j[0] / rho - h * body.a[0], j[1] / rho - h * body.a[1], j[2] / rho - h * body.a[2]};
-  const auto [x, y, z] = f.grid().coords(n);
   double u[3];
   body.velocity_from_stored(rho, j, force_weight, x, y, u);
   return {rho, u[0], u[1], u[2]};
+}
+
+template <class Pdf, Real T = typename Pdf::value_type>
+Macro stored_macro(const Pdf& f, index_t n, double force_weight, const BodyForce& body) {
+  T g[D3Q19::Q];
+  for (int i = 0; i < D3Q19::Q; ++i) g[i] = f(n, i);
+  if (!body.rotating()) return macro_of(g, force_weight, body, 0, 0);
+  const auto [x, y, z] = f.grid().coords(n);
+  return macro_of(g, force_weight, body, x, y);
 }
 
 /// Stores the equilibrium whose stored_macro is m (the momentum carries the half force).

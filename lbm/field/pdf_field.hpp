@@ -42,6 +42,11 @@ class PdfField {
   T& operator()(index_t n, int i) { return data_[std::size_t(i) * pitch_ + std::size_t(n)]; }
   T operator()(index_t n, int i) const { return data_[std::size_t(i) * pitch_ + std::size_t(n)]; }
 
+  /// Population i of cell n, where nb is n + c_i: the in-place layout's fast access
+  /// (field/inplace_pdf.hpp), which the sweeps that know a cell's neighbours use; here nb is unused.
+  T& sent(index_t n, int i, index_t) { return (*this)(n, i); }
+  T sent(index_t n, int i, index_t) const { return (*this)(n, i); }
+
   void swap(PdfField& other) noexcept {
     std::swap(grid_, other.grid_);
     std::swap(pitch_, other.pitch_);

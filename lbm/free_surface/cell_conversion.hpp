@@ -58,34 +58,53 @@ void select_cells(const std::vector<index_t>& list, std::vector<index_t>& out, K
     if (keep(n)) out.push_back(n);
 }
 
-/// CellConversion::refill. A function of its own: inlined as a member, GCC fuses its multiply-adds
-/// (-ffp-contract=fast) differently and the refilled populations change in their last bits.
+/// The refilled populations of one new interface cell from the `count` liquid neighbours it
+/// averages (their stored populations `nb`, their fill weights `weight`, their box coordinates
+/// x, y `xy`): the mean equilibrium plus
+/// the mean non-equilibrium part. Out of line and on plain arrays, so that every layout of the
+/// populations runs this same code (GCC fuses multiply-adds per inlined copy, -ffp-contract=fast,
+/// and a copy inlined into another caller changes the last bits).
 template <Real T>
-void refill_cells(PdfField<T>& f, const FlagField& flags, const FreeSurfaceFields<T>& fs, const BodyForce& body) {
+[[gnu::noinline]] void refilled_populations(const T (*nb)[D3Q19::Q], const double* weight, const int (*xy)[2],
+                                            int count, const BodyForce& body, T (&out)[D3Q19::Q]) {
+  using L = D3Q19;
+  double rho_sum = 0, u_sum[3] = {0, 0, 0}, neq[L::Q] = {};
+  for (int k = 0; k < count; ++k) {
+    const Macro m = macro_of(nb[k], weight[k], body, xy[k][0], xy[k][1]);
+    const double usq = m.ux * m.ux + m.uy * m.uy + m.uz * m.uz;
+    for (int i = 0; i < L::Q; ++i)
+      neq[i] += double(nb[k][i]) - equilibrium_shifted<double>(i, m.rho - 1.0, m.rho, m.ux, m.uy, m.uz, usq);
+    rho_sum += m.rho, u_sum[0] += m.ux, u_sum[1] += m.uy, u_sum[2] += m.uz;
+  }
+  const double rho = rho_sum / count, ux = u_sum[0] / count, uy = u_sum[1] / count, uz = u_sum[2] / count;
+  const double usq = ux * ux + uy * uy + uz * uz;
+  for (int i = 0; i < L::Q; ++i)
+    out[i] = T(equilibrium_shifted<double>(i, rho - 1.0, rho, ux, uy, uz, usq) + neq[i] / count);
+}
+
+/// CellConversion::refill: each new interface cell from its liquid neighbours (refilled_populations).
+template <class Pdf, Real T = typename Pdf::value_type>
+void refill_cells(Pdf& f, const FlagField& flags, const FreeSurfaceFields<T>& fs, const BodyForce& body) {
   using L = D3Q19;
   const Grid& g = f.grid();
   const auto& conv = fs.conv;
-  auto neighbours = [&](index_t n, auto&& fn) {
-    const auto [x, y, z] = g.coords(n);
-    for_each_neighbour(g, x, y, z, fn);
-  };
   for_each_listed(fs.touched_cells, [&](index_t n) {
     if (conv[std::size_t(n)] != kGasToInterface) return;
-    double rho_sum = 0, u_sum[3] = {0, 0, 0}, neq[L::Q] = {};
+    T nb_pops[L::Q - 1][L::Q];
+    double weight[L::Q - 1];
+    int xy[L::Q - 1][2];
     int count = 0;
-    neighbours(n, [&](int, index_t nb) {
+    const auto [x, y, z] = g.coords(n);
+    for_each_neighbour(g, x, y, z, [&](int i, index_t nb) {
       if (!(flags[nb] & kLiquid) || conv[std::size_t(nb)] == kInterfaceToGas) return;
-      const Macro m = stored_macro(f, nb, (flags[nb] & kInterface) ? double(fs.fill[std::size_t(nb)]) : 1.0, body);
-      const double usq = m.ux * m.ux + m.uy * m.uy + m.uz * m.uz;
-      for (int i = 0; i < L::Q; ++i)
-        neq[i] += double(f(nb, i)) - equilibrium_shifted<double>(i, m.rho - 1.0, m.rho, m.ux, m.uy, m.uz, usq);
-      rho_sum += m.rho, u_sum[0] += m.ux, u_sum[1] += m.uy, u_sum[2] += m.uz;
+      for (int k = 0; k < L::Q; ++k) nb_pops[count][k] = f(nb, k);
+      weight[count] = (flags[nb] & kInterface) ? double(fs.fill[std::size_t(nb)]) : 1.0;
+      xy[count][0] = Grid::wrap_near(x + L::c[i][0], g.nx), xy[count][1] = Grid::wrap_near(y + L::c[i][1], g.ny);
       ++count;
     });
-    const double rho = rho_sum / count, ux = u_sum[0] / count, uy = u_sum[1] / count, uz = u_sum[2] / count;
-    const double usq = ux * ux + uy * uy + uz * uz;
-    for (int i = 0; i < L::Q; ++i)
-      f(n, i) = T(equilibrium_shifted<double>(i, rho - 1.0, rho, ux, uy, uz, usq) + neq[i] / count);
+    T out[L::Q];
+    refilled_populations<T>(nb_pops, weight, xy, count, body, out);
+    for (int i = 0; i < L::Q; ++i) f(n, i) = out[i];
   });
 }
 
@@ -99,10 +118,10 @@ void refill_cells(PdfField<T>& f, const FlagField& flags, const FreeSurfaceField
 /// visited: a fluid cell's mass is its density (FreeSurfaceSolver::mass), which is not stored.
 /// convert_cells() runs the passes in order; each is public so that a test can run the passes
 /// before it and check its own result.
-template <Real T>
+template <Real T, class Pdf = PdfField<T>>
 class CellConversion {
  public:
-  CellConversion(PdfField<T>& f, FlagField& flags, FreeSurfaceFields<T>& fs, const FreeSurfaceParams& params,
+  CellConversion(Pdf& f, FlagField& flags, FreeSurfaceFields<T>& fs, const FreeSurfaceParams& params,
                  const BodyForce& body, const BoxPlacement& box = {}, const GlobalSum* global = nullptr)
       : f_(f), flags_(flags), fs_(fs), body_(body), box_(box), global_(global), g_(f.grid()), kappa_(params.kappa) {}
 
@@ -340,7 +359,7 @@ class CellConversion {
     return box_.owns(g_, x, y, z);
   }
 
-  PdfField<T>& f_;
+  Pdf& f_;
   FlagField& flags_;
   FreeSurfaceFields<T>& fs_;
   const BodyForce body_;  // copies: a test passes temporaries
@@ -351,11 +370,10 @@ class CellConversion {
 };
 
 /// One step's conversions (the passes of CellConversion, in order).
-template <Real T>
-ConversionCounts convert_cells(PdfField<T>& f, FlagField& flags, FreeSurfaceFields<T>& fs,
-                               const FreeSurfaceParams& params, const BodyForce& body, const BoxPlacement& box = {},
-                               const GlobalSum* global = nullptr) {
-  CellConversion<T> step(f, flags, fs, params, body, box, global);
+template <class Pdf, Real T = typename Pdf::value_type>
+ConversionCounts convert_cells(Pdf& f, FlagField& flags, FreeSurfaceFields<T>& fs, const FreeSurfaceParams& params,
+                               const BodyForce& body, const BoxPlacement& box = {}, const GlobalSum* global = nullptr) {
+  CellConversion<T, Pdf> step(f, flags, fs, params, body, box, global);
   if (!step.mark()) {
     step.settle_without_conversions();
     return {};

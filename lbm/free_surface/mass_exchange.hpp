@@ -20,8 +20,9 @@
 
 namespace lbm {
 
-template <Real T>
-void exchange_mass(const PdfField<T>& f, const FlagField& flags, FreeSurfaceFields<T>& fs) {
+/// `f`: the post-collision populations (PdfField, or InPlacePdf in either layout).
+template <class Pdf, Real T = typename Pdf::value_type>
+void exchange_mass(const Pdf& f, const FlagField& flags, FreeSurfaceFields<T>& fs) {
   using L = D3Q19;
   const Grid& g = f.grid();
   for_each_listed(
@@ -33,7 +34,8 @@ void exchange_mass(const PdfField<T>& f, const FlagField& flags, FreeSurfaceFiel
         for_each_neighbour(g, x, y, z, [&](int i, index_t nb) {
           const std::uint8_t fl = flags[nb];
           if (!(fl & kLiquid)) return;
-          const double flux = double(f(nb, L::opposite(i))) - double(f(n, i));
+          // What nb sends to n against what n sends to nb (nb - c_i = n).
+          const double flux = double(f.sent(nb, L::opposite(i), n)) - double(f.sent(n, i, nb));
           dm += (fl & kFluid) ? flux : 0.5 * (phi + double(fs.fill[std::size_t(nb)])) * flux;
         });
         fs.mass[std::size_t(n)] += dm;

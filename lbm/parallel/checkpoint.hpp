@@ -127,8 +127,8 @@ std::string write_checkpoint(const std::string& path, Distributed<Solver>& d, co
 /// The whole box's state assembled on the root: every state array of `whole` (a solver of the
 /// global box, on the root only; null elsewhere) set from the ranks' owned blocks, so the serial
 /// code (figures, snapshots, checkpoints) reads it as if it had run the steps itself; collective.
-template <class Solver>
-void gather_state(Distributed<Solver>& d, Solver* whole) {
+template <class Solver, class Whole>
+void gather_state(Distributed<Solver>& d, Whole* whole) {
   std::vector<std::vector<char>> arrays;
   d.solver().visit_state([&](const char*, auto* p, std::size_t n) {
     const auto global = gather_array(d, p, n);

@@ -119,6 +119,13 @@ struct ColourGradientModel {
 
   const Scene& sc;
 
+  using RankSolver = Solver;  ///< the ranks' blocks step the same solver
+  struct StageTimes {};       ///< not timed by stage
+  static const StageTimes& stage_times(const Solver&) {
+    static const StageTimes none;
+    return none;
+  }
+
   Solver solver() const { return Solver(sc.colour().setup); }
   /// This rank's block: the split of y and z with the smallest cut, even cuts (every fluid cell
   /// of this model costs the same).

@@ -73,8 +73,12 @@ struct SurfaceFields {
 
 template <Real T, class Rheology>
 struct FreeSurfaceModel {
+  /// The whole box's solver, in place (a serial run steps it); the ranks' blocks keep two lattices
+  /// (solver/free_surface_solver.hpp: Layout), and their state gathers into it as a checkpoint would.
   using Solver = FreeSurfaceSolver<T, TRT, Rheology>;
+  using RankSolver = FreeSurfaceSolver<T, TRT, Rheology, Kernel::kFast, Layout::kTwoLattice>;
   using Fields = SurfaceFields<T>;
+  using StageTimes = FreeSurfaceStageTimes;
   using Scan = LiquidScan;
   using Mass = double;
   using Counts = StepCounts;
@@ -84,13 +88,13 @@ struct FreeSurfaceModel {
   Rheology rheology;
 
   Solver solver() const { return Solver(sc.setup, TRT{}, rheology); }
-  parallel::Distributed<Solver> distributed(const parallel::Communicator& c) const {
-    return parallel::Distributed<Solver>(sc.setup, rank_block(sc, c), c, TRT{}, rheology);
+  parallel::Distributed<RankSolver> distributed(const parallel::Communicator& c) const {
+    return parallel::Distributed<RankSolver>(sc.setup, rank_block(sc, c), c, TRT{}, rheology);
   }
   const auto& initial() const { return sc.initial; }
 
-  template <class X>
-  static void step(X& x, Solver& s, double speed, bool outputs, Fields& f, Counts& acc) {
+  template <class X, class S>
+  static void step(X& x, S& s, double speed, bool outputs, Fields& f, Counts& acc) {
     s.set_wall_speed(speed);
     s.set_outputs(outputs ? f.outputs() : StepOutputs<T>{});
     x.step();
@@ -102,6 +106,10 @@ struct FreeSurfaceModel {
     acc.interface_cells = std::int64_t(s.surface().interface_cells.size());
   }
 
+  template <class S>
+  static const StageTimes& stage_times(const S& s) {
+    return s.stage_times();
+  }
   static Scan scan(const Solver& s, Mass& mass) {
     mass = s.total_mass();
     return scan_liquid(s);
@@ -112,7 +120,7 @@ struct FreeSurfaceModel {
   /// density excursion, the first cell in index order where they occur or where a value is not
   /// finite, the strands summed); the mass is the exact sum over the ranks, the serial run's to the
   /// bit. Returns the combined scan on the root (the rank's own elsewhere).
-  static Scan rank_check(parallel::Distributed<Solver>& d, Mass& mass) {
+  static Scan rank_check(parallel::Distributed<RankSolver>& d, Mass& mass) {
     const auto& comm = d.comm();
     const parallel::Block& b = d.block();
     const Grid g = b.local();
@@ -152,7 +160,7 @@ struct FreeSurfaceModel {
   /// The state and the output fields into the root's `whole` and `wf`; the counts since the last
   /// sync summed over the ranks into the root's `total` (the last step's clips and interface
   /// cells replaced), and counted again from zero.
-  static void rank_sync(parallel::Distributed<Solver>& d, Solver* whole, const Fields& f, Fields* wf, Counts& since,
+  static void rank_sync(parallel::Distributed<RankSolver>& d, Solver* whole, const Fields& f, Fields* wf, Counts& since,
                         Counts* total) {
     const auto& comm = d.comm();
     parallel::gather_state(d, whole);
@@ -176,7 +184,8 @@ struct FreeSurfaceModel {
   }
   static void gathered(Solver& whole, long step) { whole.state_loaded(step); }
 
-  std::vector<io::CellArray> snapshot_arrays(const Solver& s, const Fields& f, std::array<int, 3> lo,
+  template <class S>
+  std::vector<io::CellArray> snapshot_arrays(const S& s, const Fields& f, std::array<int, 3> lo,
                                              std::array<int, 3> n) const {
     return run::snapshot_arrays(s, f.shear.data(), f.pressure.data(), sc, lo, n);
   }

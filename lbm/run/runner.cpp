@@ -99,8 +99,9 @@ class FreeSurfaceRun : public run::RunLoop<FreeSurfaceRun<T, Rheology>> {
         density_limit() - sc_.disc.hydrostatic_compression, density_stop(), sc_.mass_drift_max);
     fmt::print("cells {} x {} x {} = {}, liquid {} ({:.1f} %); {} steps, output every {} steps\n", g.nx, g.ny, g.nz,
                g.size(), liquid0, 100.0 * liquid0 / g.size(), sc_.steps, sc_.output_every);
-    fmt::print("memory: fields {:.1f} MB (populations {:.1f} MB, two sets); resident now {:.1f} MB, peak {:.1f} MB\n",
-               field_bytes() / 1e6, 2.0 * s_.populations().bytes() / 1e6, resident_bytes() / 1e6,
+    fmt::print("memory: fields {:.1f} MB (populations {:.1f} MB, {}); resident now {:.1f} MB, peak {:.1f} MB\n",
+               field_bytes() / 1e6, (Solver::kInPlace ? 1.0 : 2.0) * s_.populations().bytes() / 1e6,
+               Solver::kInPlace ? "one set, streamed in place" : "two sets", resident_bytes() / 1e6,
                peak_resident_bytes() / 1e6);
   }
 
@@ -187,7 +188,7 @@ class FreeSurfaceRun : public run::RunLoop<FreeSurfaceRun<T, Rheology>> {
   /// The last step's clip counts (on ranks: summed over them, each rank's halo included).
   const ClipCounts& clips() const { return counts_.last_clips; }
   /// Seconds per stage (on ranks: the root's own block).
-  const typename Solver::StageTimes& stage_times() const { return stepper_->stepped().stage_times(); }
+  const auto& stage_times() const { return stepper_->stage_times(); }
 
   /// Why the run so far was not sound (empty if it was): the limits it passed.
   std::string unsound() const { return run::unsound_reason(mach_max_, excursion_max_, density_limit(), "density"); }

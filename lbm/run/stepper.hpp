@@ -10,12 +10,15 @@
 /// broadcasts what comes next (run/ranks.hpp RankCommand); the followers (follow) wait for it.
 ///
 /// A Model (run/free_surface_model.hpp, run/colour_gradient_model.hpp) provides
-///   types Solver, Fields (a step's per-cell outputs, Fields(cells)), Scan, Mass, Counts;
+///   types Solver (the whole box's), StageTimes (static stage_times(solver): seconds per stage), RankSolver (a rank's
+///   block's: its state arrays are the
+///     Solver's, so one gathers into the other), Fields (a step's per-cell outputs,
+///     Fields(cells)), Scan, Mass, Counts;
 ///   const Scene& sc;  static constexpr int kHalo;
 ///   parallel::Block block(comm) const;                 // this rank's block
-///   parallel::Distributed<Solver> distributed(comm) const;
+///   parallel::Distributed<RankSolver> distributed(comm) const;
 ///   initial() const;                                   // the initial state, f(x, y, z)
-///   static void step(X& x, Solver& s, double wall_speed, bool outputs, Fields&, Counts&);
+///   static void step(X& x, S& s, double wall_speed, bool outputs, Fields&, Counts&);
 ///                                                      // x: s itself, or the Distributed holding s
 ///   static Scan scan(const Solver&, Mass&);            // the whole box
 ///   static Scan rank_check(Distributed&, Mass&);       // collective; combined on the root
@@ -61,8 +64,8 @@ class Stepper {
   virtual std::optional<std::string> snapshot_pieces(const std::string& name, const std::filesystem::path& dir) = 0;
   /// The solver's state with `c` (the run's own entries) as the checkpoint `path` under `out`.
   virtual void write_state(const std::filesystem::path& out, const std::filesystem::path& path, io::Checkpoint& c) = 0;
-  /// The solver that takes the steps (the root's block on ranks): its stage times.
-  virtual const Solver& stepped() const = 0;
+  /// The stage times of the solver that takes the steps (the root's block on ranks).
+  virtual const typename M::StageTimes& stage_times() const = 0;
   /// The start-up and end-of-run lines of a run on ranks (nothing serially).
   virtual void print_layout(long check_every) const = 0;
   virtual void print_traffic(double wall_s) const = 0;
@@ -88,7 +91,7 @@ class SerialStepper final : public Stepper<M> {
     add_state(c, whole_);
     write_serial_checkpoint(path, c);
   }
-  const Solver& stepped() const override { return whole_; }
+  const typename M::StageTimes& stage_times() const override { return M::stage_times(whole_); }
   void print_layout(long) const override {}
   void print_traffic(double) const override {}
 
@@ -143,12 +146,12 @@ class RankStepper final : public Stepper<M> {
   void write_state(const std::filesystem::path& out, const std::filesystem::path& path, io::Checkpoint& c) override {
     root_checkpoint(d_, out, path, c);
   }
-  const Solver& stepped() const override { return d_.solver(); }
+  const typename M::StageTimes& stage_times() const override { return M::stage_times(d_.solver()); }
   void print_layout(long check_every) const override { print_rank_layout(d_, M::kHalo, check_every); }
   void print_traffic(double wall_s) const override { print_rank_traffic(d_, wall_s); }
 
   /// Every rank's piece `stem` of a snapshot, in `dir` (write_rank_pieces); collective.
-  static std::string pieces(parallel::Distributed<Solver>& d, const M& m, const typename M::Fields& f,
+  static std::string pieces(parallel::Distributed<typename M::RankSolver>& d, const M& m, const typename M::Fields& f,
                             const std::filesystem::path& dir, const std::string& stem) {
     const parallel::Block& b = d.block();
     return write_rank_pieces(d.comm(), b, snapshot_geometry(m.sc), m.snapshot_arrays(d.solver(), f, b.halo, b.owned_n),
@@ -158,7 +161,7 @@ class RankStepper final : public Stepper<M> {
  private:
   const M& m_;
   const parallel::Communicator& comm_;
-  parallel::Distributed<Solver> d_;  ///< this rank's block
+  parallel::Distributed<typename M::RankSolver> d_;  ///< this rank's block
   Solver& whole_;
   typename M::Fields& fields_;
   typename M::Counts& counts_;
@@ -181,7 +184,7 @@ std::unique_ptr<Stepper<M>> choose_stepper(const M& m, typename M::Solver& whole
 template <class M>
 int follow(const M& m, const std::optional<std::string>& restart, const std::filesystem::path& out) {
   const parallel::Communicator& comm = parallel::Session::world();
-  parallel::Distributed<typename M::Solver> d = m.distributed(comm);
+  parallel::Distributed<typename M::RankSolver> d = m.distributed(comm);
   d.initialise(m.initial());
   typename M::Fields f(std::size_t(d.solver().grid().size()));
   typename M::Counts since{};

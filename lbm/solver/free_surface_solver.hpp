@@ -3,10 +3,14 @@
 ///   1. boundary/wall_sweep           returning populations of the wall links of liquid cells
 ///   2. free_surface/mass_exchange    interface masses from the post-collision populations
 ///   3. free_surface/gas_reconstruction  populations that stream in from the gas (rho_G = rho_0)
-///   4. collision/stream_collide_fast  fluid and interface cells (fill-weighted force, A -> B, vectorised
-///      over runs of fluid cells), swap
+///   4. collision/stream_collide_fast  fluid and interface cells (fill-weighted force, vectorised over
+///      runs of fluid cells): in place, the AA pattern's even or odd step (field/inplace_pdf.hpp),
+///      or from A to B and swap (the two-lattice layout)
 ///   5. free_surface/cell_conversion  conversions, refilling, excess mass
-/// Gas and wall cells are never collided. Mass = sum_fluid rho + sum_interface m is conserved to
+/// Gas and wall cells are never collided. Every sweep but the kernel reads and writes the populations
+/// through the layout's operator()(cell, i), "population i that the cell sent", which is a
+/// one-to-one map of (cell, i) onto the stored slots in either layout: the two layouts run the
+/// same arithmetic on the same values, step for step. Mass = sum_fluid rho + sum_interface m is conserved to
 /// round-off; the wall's net mass of each step is taken back from the fluid cells.
 #pragma once
 
@@ -15,6 +19,7 @@
 #include <cmath>
 #include <cstring>
 #include <functional>
+#include <type_traits>
 #include <utility>
 
 #include "lbm/boundary/link_list.hpp"
@@ -25,6 +30,7 @@
 #include "lbm/collision/moments.hpp"
 #include "lbm/collision/stream_collide.hpp"
 #include "lbm/collision/stream_collide_fast.hpp"
+#include "lbm/field/inplace_pdf.hpp"
 #include "lbm/free_surface/cell_conversion.hpp"
 #include "lbm/free_surface/cell_types.hpp"
 #include "lbm/free_surface/gas_reconstruction.hpp"
@@ -37,10 +43,26 @@ namespace lbm {
 /// reference (collision/stream_collide.hpp), the tests' oracle and the benchmark's baseline.
 enum class Kernel { kFast, kReference };
 
-template <Real T, class Collision, class Rheology, Kernel K = Kernel::kFast>
+/// How a FreeSurfaceSolver stores its populations: one set streamed in place by the AA pattern
+/// (2 x 19 values moved per cell and step; a serial run), or two lattices A -> B (3 x 19 with the
+/// write-allocate; the reference kernel, and the MPI ranks, whose halo exchange sends a cell's
+/// populations as its own slots: parallel/halo_exchange.hpp).
+enum class Layout { kInPlace, kTwoLattice };
+
+/// Wall-clock seconds spent in each stage of a FreeSurfaceSolver's steps.
+struct FreeSurfaceStageTimes {
+  double walls = 0, mass_exchange = 0, gas_reconstruction = 0, stream_collide = 0, conversions = 0, active_rows = 0;
+};
+
+template <Real T, class Collision, class Rheology, Kernel K = Kernel::kFast,
+          Layout Lay = K == Kernel::kFast ? Layout::kInPlace : Layout::kTwoLattice>
 class FreeSurfaceSolver {
  public:
   using L = D3Q19;
+  static constexpr bool kInPlace = Lay == Layout::kInPlace;
+  static_assert(K == Kernel::kFast || !kInPlace, "the reference kernel pulls from A into B");
+  /// The populations' storage (operator()(cell, i): population i that the cell sent).
+  using Populations = std::conditional_t<kInPlace, InPlacePdf<T>, PdfField<T>>;
 
   FreeSurfaceSolver(const SolverSetup& setup, Collision collision, Rheology rheology, FreeSurfaceParams fs = {})
       : setup_(setup),
@@ -49,7 +71,7 @@ class FreeSurfaceSolver {
         rheology_(rheology),
         flags_(setup.grid),
         a_(setup.grid),
-        b_(setup.grid) {
+        b_(kInPlace ? PdfField<T>() : PdfField<T>(setup.grid)) {
     flag_walls(setup.walls, flags_, setup.placement);
     links_ = build_links(setup.walls, flags_, setup.wall_scheme, setup.placement);
     const std::size_t n = std::size_t(setup.grid.size());
@@ -100,6 +122,7 @@ class FreeSurfaceSolver {
   }
 
   void step() {
+    if constexpr (kInPlace) a_.from_cellwise(steps_ % 2 == 1);  // after visit_state(): step 0 is even
     using Clock = std::chrono::steady_clock;
     auto t = Clock::now();
     auto lap = [&](double& into) {
@@ -130,13 +153,24 @@ class FreeSurfaceSolver {
     T* tau = tau_.size() ? tau_.data() : nullptr;
     StepOutputs<T> out = outputs_;
     if (tau) out.tau = tau;
-    if constexpr (K == Kernel::kReference)
-      clips_ = stream_collide_reference<T>(a_, b_, flags_, collision_, rheology_, params, tau, out, fields_.fill.data(),
-                                           fields_.overburden.data(), &fields_.active);
-    else
-      clips_ = stream_collide_fast<Streaming::kPull>(&a_, b_, flags_, fields_.active, collision_, rheology_, params,
-                                                     tau, out, fields_.fill.data(), fields_.overburden.data());
-    a_.swap(b_);
+    const T* fill = fields_.fill.data();
+    const T* overburden = fields_.overburden.data();
+    if constexpr (kInPlace) {
+      clips_ = a_.after_even()
+                   ? stream_collide_fast<Streaming::kAAOdd>(nullptr, a_.slots(), flags_, fields_.active, collision_,
+                                                            rheology_, params, tau, out, fill, overburden)
+                   : stream_collide_fast<Streaming::kAAEven>(nullptr, a_.slots(), flags_, fields_.active, collision_,
+                                                             rheology_, params, tau, out, fill, overburden);
+      a_.stepped();
+    } else {
+      if constexpr (K == Kernel::kReference)
+        clips_ = stream_collide_reference<T>(a_, b_, flags_, collision_, rheology_, params, tau, out, fill, overburden,
+                                             &fields_.active);
+      else
+        clips_ = stream_collide_fast<Streaming::kPull>(&a_, b_, flags_, fields_.active, collision_, rheology_, params,
+                                                       tau, out, fill, overburden);
+      a_.swap(b_);
+    }
     lap(times_.stream_collide);
     fields_.step = std::int32_t(steps_);
     conversions_ =
@@ -186,7 +220,7 @@ class FreeSurfaceSolver {
                           fields_.fill.data());
   }
 
-  /// Bytes of every per-cell field and list the solver holds (populations A and B, flags,
+  /// Bytes of every per-cell field and list the solver holds (the populations, flags,
   /// free-surface fields, tau, wall links): what a run's memory should be.
   std::size_t field_bytes() const {
     const std::size_t links = links_.links.size() * sizeof(WallLink) +
@@ -218,13 +252,11 @@ class FreeSurfaceSolver {
   static bool halo_sparse(const char* name) { return std::strncmp(name, "pdf_", 4) == 0; }
   bool halo_cell(index_t n) const { return flags_.is_liquid(n); }
   const FreeSurfaceFields<T>& surface() const { return fields_; }
-  const PdfField<T>& populations() const { return a_; }
+  const Populations& populations() const { return a_; }
   const ClipCounts& clips() const { return clips_; }
   const ConversionCounts& conversions() const { return conversions_; }
   /// Wall-clock seconds spent in each stage of the step so far.
-  struct StageTimes {
-    double walls = 0, mass_exchange = 0, gas_reconstruction = 0, stream_collide = 0, conversions = 0, active_rows = 0;
-  };
+  using StageTimes = FreeSurfaceStageTimes;
   const StageTimes& stage_times() const { return times_; }
   long step_count() const { return steps_; }
   void set_wall_speed(double s) { wall_speed_ = s; }
@@ -233,16 +265,20 @@ class FreeSurfaceSolver {
   Rheology& rheology() { return rheology_; }
 
   /// Every array the future of the run depends on, by name: v(name, pointer, count) for the
-  /// populations (one array per direction), flags, masses, fills and the per-cell tau. The other
-  /// fields are rebuilt or rewritten each step before they are read, so a state saved and loaded
-  /// through this visitor continues bit for bit (run/runner.cpp stores it in a checkpoint).
+  /// populations (one array per direction: population i that each cell sent, in either layout),
+  /// flags, masses, fills and the per-cell tau. The other fields are rebuilt or rewritten each step
+  /// before they are read, so a state saved and loaded through this visitor continues bit for bit
+  /// (run/runner.cpp stores it in a checkpoint), whichever layout wrote it and reads it. In place,
+  /// the slots are rearranged into the two-lattice order (InPlacePdf::to_cellwise), which the
+  /// next step (or state_loaded) undoes.
   template <class Visitor>
   void visit_state(Visitor&& v) {
     const std::size_t n = std::size_t(setup_.grid.size());
     static const char* names[L::Q] = {"pdf_00", "pdf_01", "pdf_02", "pdf_03", "pdf_04", "pdf_05", "pdf_06",
                                       "pdf_07", "pdf_08", "pdf_09", "pdf_10", "pdf_11", "pdf_12", "pdf_13",
                                       "pdf_14", "pdf_15", "pdf_16", "pdf_17", "pdf_18"};
-    for (int i = 0; i < L::Q; ++i) v(names[i], a_.dir(i), n);
+    if constexpr (kInPlace) a_.to_cellwise();
+    for (int i = 0; i < L::Q; ++i) v(names[i], pdf().dir(i), n);
     v("flags", flags_.data(), n);
     v("mass", fields_.mass.data(), n);
     v("fill", fields_.fill.data(), n);
@@ -253,16 +289,15 @@ class FreeSurfaceSolver {
   /// then stores the same arrays for the same state.
   void clear_scratch() {
     const Grid& g = setup_.grid;
-    for (int i = 0; i < L::Q; ++i) {
-      T* d = a_.dir(i);
 #pragma omp parallel for schedule(static) if (g.size() > 4096)
-      for (index_t n = 0; n < g.size(); ++n)
-        if (!flags_.is_liquid(n)) d[n] = T(0);
-    }
+    for (index_t n = 0; n < g.size(); ++n)
+      if (!flags_.is_liquid(n))
+        for (int i = 0; i < L::Q; ++i) a_(n, i) = T(0);
   }
 
   /// After the arrays of visit_state() were loaded: the derived state, and the step counter.
   void state_loaded(long steps) {
+    if constexpr (kInPlace) a_.from_cellwise(steps % 2 == 1);  // step 0 is even
     fields_.active.rebuild(flags_);
     steps_ = steps;
   }
@@ -279,6 +314,13 @@ class FreeSurfaceSolver {
   }
 
  private:
+  /// The stored slots.
+  PdfField<T>& pdf() {
+    if constexpr (kInPlace)
+      return a_.slots();
+    else
+      return a_;
+  }
   /// Fluid cells among the owned ones.
   std::int64_t count_fluid() const {
     std::int64_t fluid = 0;
@@ -307,7 +349,8 @@ class FreeSurfaceSolver {
   Collision collision_;
   Rheology rheology_;
   FlagField flags_;
-  PdfField<T> a_, b_;
+  Populations a_;
+  PdfField<T> b_;  ///< the two-lattice layout's B (empty in place)
   LinkList links_;
   FreeSurfaceFields<T> fields_;
   AlignedBuffer<T> tau_;

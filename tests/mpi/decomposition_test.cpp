@@ -24,8 +24,11 @@ using namespace lbm::parallel;
 
 namespace {
 
+/// The serial solver streams in place; a rank's block keeps two lattices (solver/free_surface_solver.hpp).
 template <class T>
 using Solver = FreeSurfaceSolver<T, TRT, MuI>;
+template <class T>
+using RankSolver = FreeSurfaceSolver<T, TRT, MuI, Kernel::kFast, Layout::kTwoLattice>;
 
 struct Arrays {
   std::vector<std::string> names;
@@ -101,7 +104,7 @@ template <class T = double>
 std::string compare(const Scene& sc, std::array<int, 3> dims, int width, long steps, double* mass_diff = nullptr) {
   const Communicator& comm = Session::world();
   const Block b = make_block(sc.setup.grid, dims, comm.rank(), width);
-  Distributed<Solver<T>> d(sc.setup, b, comm, TRT{}, std::get<lbm::MuI>(sc.law));
+  Distributed<RankSolver<T>> d(sc.setup, b, comm, TRT{}, std::get<lbm::MuI>(sc.law));
   d.initialise(sc.initial);
   for (long k = 0; k < steps; ++k) d.solver().set_wall_speed(wall_speed(sc, k)), d.step();
   const double mass = d.total_mass();
@@ -161,7 +164,7 @@ TEST(Decomposition, CheckpointWrittenOnTwoRanks) {
   ASSERT_EQ(comm.size(), 2) << "written by the 2-rank run (MPI.np2 runs it, the others filter it out)";
   const Scene sc = scene_of(kEndWalls);
   const Block b = make_block(sc.setup.grid, {1, 1, 2}, comm.rank(), kFreeSurfaceHalo);
-  Distributed<Solver<double>> d(sc.setup, b, comm, TRT{}, std::get<lbm::MuI>(sc.law));
+  Distributed<RankSolver<double>> d(sc.setup, b, comm, TRT{}, std::get<lbm::MuI>(sc.law));
   d.initialise(sc.initial);
   for (long k = 0; k < kCheckpointStep; ++k) d.solver().set_wall_speed(wall_speed(sc, k)), d.step();
   io::Checkpoint meta;
@@ -193,7 +196,7 @@ TEST(Decomposition, RestartFromTwoRanksIsBitIdentical) {
   const Scene sc = scene_of(kEndWalls);
   for (const auto& dims : splits(sc.setup.grid, comm.size())) {
     const Block b = make_block(sc.setup.grid, dims, comm.rank(), kFreeSurfaceHalo);
-    Distributed<Solver<double>> d(sc.setup, b, comm, TRT{}, std::get<lbm::MuI>(sc.law));
+    Distributed<RankSolver<double>> d(sc.setup, b, comm, TRT{}, std::get<lbm::MuI>(sc.law));
     d.initialise(sc.initial);
     const io::Checkpoint c = read_checkpoint(checkpoint_path(), d);
     EXPECT_EQ(c.number("ranks"), 2.0);

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <memory>
 #include <random>
 
@@ -216,35 +217,114 @@ TEST(FastKernel, InPlaceSolverMatchesTheTwoLatticeSolverInADrum) {
   EXPECT_NEAR(inplace.total_mass(), two.total_mass(), 1e-9);
 }
 
-/// The free-surface solver with the vectorised kernel and with the reference kernel: a half-full
-/// rotating drum (interface cells, conversions, gas), mu(I), 60 steps.
-TEST(FastKernel, FreeSurfaceDrumMatchesTheReferenceKernel) {
-  const SolverSetup s = drum_setup({30, 30, 4}, Vec3(14.5, 14.5, 0), 13.0, -0.01, -1e-4);
-  const MuI m = grains();
-  auto run = [&]<Kernel K>() {
-    auto solver = std::make_unique<FreeSurfaceSolver<double, TRT, MuI, K>>(s, TRT{}, m);
-    solver->initialise([&](int, int y, int) {
-      const double fill = std::clamp(13.3 - double(y), 0.0, 1.0);
-      return LiquidState{fill, 1.0 + 3e-4 * std::max(0.0, 13.3 - y), 0.0, 0.0, 0.0};
-    });
-    solver->run(60);
-    return solver;
-  };
-  const auto ref = run.template operator()<Kernel::kReference>();
-  const auto fast = run.template operator()<Kernel::kFast>();
-  double worst = 0;
+/// A half-full rotating drum (interface cells, conversions, gas) with mu(I), and its initial state.
+SolverSetup half_full_drum() { return drum_setup({30, 30, 4}, Vec3(14.5, 14.5, 0), 13.0, -0.01, -1e-4); }
+LiquidState half_full_state(int, int y, int) {
+  const double fill = std::clamp(13.3 - double(y), 0.0, 1.0);
+  return LiquidState{fill, 1.0 + 3e-4 * std::max(0.0, 13.3 - y), 0.0, 0.0, 0.0};
+}
+/// That drum after `steps` steps with kernel K and layout Lay.
+template <Kernel K, Layout Lay = K == Kernel::kFast ? Layout::kInPlace : Layout::kTwoLattice>
+auto half_full_drum_after(long steps) {
+  auto solver = std::make_unique<FreeSurfaceSolver<double, TRT, MuI, K, Lay>>(half_full_drum(), TRT{}, grains());
+  solver->initialise(half_full_state);
+  solver->run(steps);
+  return solver;
+}
+
+/// fn(n) for every liquid cell of two solvers whose flags must be the same in every cell; returns
+/// the interface cells (-1 where a flag differs).
+template <class A, class B, class Fn>
+int for_each_liquid_of_both(const A& a, const B& b, Fn&& fn) {
   int interface = 0;
-  for (index_t n = 0; n < s.grid.size(); ++n) {
-    ASSERT_EQ(ref->flags()[n], fast->flags()[n]) << "cell " << n;
-    if (!ref->flags().is_liquid(n)) continue;
-    interface += ref->flags().is_interface(n);
+  for (index_t n = 0; n < a.grid().size(); ++n) {
+    if (a.flags()[n] != b.flags()[n]) {
+      ADD_FAILURE() << "cell " << n << " has flags " << int(a.flags()[n]) << " and " << int(b.flags()[n]);
+      return -1;
+    }
+    if (!a.flags().is_liquid(n)) continue;
+    interface += a.flags().is_interface(n);
+    fn(n);
+  }
+  return interface;
+}
+
+/// The free-surface solver with the vectorised kernel and with the reference kernel: the half-full
+/// drum, 60 steps.
+TEST(FastKernel, FreeSurfaceDrumMatchesTheReferenceKernel) {
+  const auto ref = half_full_drum_after<Kernel::kReference>(60);
+  const auto fast = half_full_drum_after<Kernel::kFast>(60);
+  double worst = 0;
+  const int interface = for_each_liquid_of_both(*ref, *fast, [&](index_t n) {
     const Macro a = ref->macro(n), b = fast->macro(n);
     worst = std::max({worst, std::abs(a.rho - b.rho), std::abs(a.ux - b.ux), std::abs(a.uy - b.uy),
                       std::abs(ref->mass(n) - fast->mass(n))});
-  }
+  });
   EXPECT_GT(interface, 20);
   EXPECT_LT(worst, 1e-13);
   EXPECT_NEAR(ref->total_mass(), fast->total_mass(), 1e-10);
+}
+
+/// The free-surface solver streamed in place (the AA pattern) and on two lattices: the half-full
+/// drum, 61 steps (so that both AA layouts are read and written). Every sweep but the kernel reads
+/// the populations through the layout's map, so the two run the same arithmetic on the same
+/// values: the same to the bit.
+TEST(FastKernel, FreeSurfaceDrumInPlaceMatchesTwoLattices) {
+  const auto two = half_full_drum_after<Kernel::kFast, Layout::kTwoLattice>(61);
+  const auto inplace = half_full_drum_after<Kernel::kFast, Layout::kInPlace>(61);
+  double worst = 0;
+  const int interface = for_each_liquid_of_both(*two, *inplace, [&](index_t n) {
+    for (int i = 0; i < D3Q19::Q; ++i)
+      worst = std::max(worst, std::abs(two->populations()(n, i) - inplace->populations()(n, i)));
+    worst = std::max(worst, std::abs(two->mass(n) - inplace->mass(n)));
+  });
+  EXPECT_GT(interface, 20);
+  EXPECT_EQ(worst, 0.0) << "the serial run (in place) and the MPI ranks (two lattices) agree bit for bit";
+  EXPECT_EQ(two->total_mass(), inplace->total_mass());
+}
+
+/// A state saved through visit_state() after an odd and after an even number of steps (the two AA
+/// layouts) and loaded into a fresh solver continues bit for bit; the saved arrays are the
+/// two-lattice solver's (population i of each cell), so either layout reads the other's.
+TEST(FastKernel, InPlaceStateSavedAndLoadedContinuesBitForBit) {
+  const SolverSetup s = half_full_drum();
+  const MuI m = grains();
+  using InPlace = FreeSurfaceSolver<double, TRT, MuI>;
+  using Two = FreeSurfaceSolver<double, TRT, MuI, Kernel::kFast, Layout::kTwoLattice>;
+  static_assert(InPlace::kInPlace && !Two::kInPlace);
+  // As a checkpoint is written: the scratch slots of gas and wall cells cleared first.
+  auto save = [](auto& solver) {
+    solver.clear_scratch();
+    std::vector<std::vector<char>> arrays;
+    solver.visit_state([&](const char*, auto* p, std::size_t n) {
+      const auto* b = reinterpret_cast<const char*>(p);
+      arrays.emplace_back(b, b + n * sizeof(*p));
+    });
+    return arrays;
+  };
+  auto load = [](auto& solver, const std::vector<std::vector<char>>& arrays, long steps) {
+    std::size_t k = 0;
+    solver.visit_state([&](const char*, auto* p, std::size_t n) {
+      ASSERT_EQ(arrays[k].size(), n * sizeof(*p));
+      std::memcpy(p, arrays[k].data(), arrays[k].size());
+      ++k;
+    });
+    solver.state_loaded(steps);
+  };
+  for (long first : {33L, 34L}) {
+    InPlace a(s, TRT{}, m), b(s, TRT{}, m);
+    Two c(s, TRT{}, m);
+    a.initialise(half_full_state), b.initialise(half_full_state), c.initialise(half_full_state);
+    a.run(first);
+    const auto saved = save(a);
+    EXPECT_TRUE(save(a) == saved) << "saving twice saves the same";
+    load(b, saved, first);
+    load(c, saved, first);
+    a.run(21), b.run(21), c.run(21);
+    const auto end = save(a);
+    EXPECT_TRUE(end == save(b)) << first << " steps, then 21: in place, loaded in place";
+    EXPECT_TRUE(end == save(c)) << first << " steps, then 21: in place, loaded into two lattices";
+  }
 }
 
 }  // namespace
