@@ -11,6 +11,8 @@ add_library(lbm STATIC
   scene/column_scene.cpp
   scene/tank_scene.cpp
   run/runner.cpp
+  run/free_surface_run_double.cpp
+  run/free_surface_run_float.cpp
   run/checkpoint_files.cpp
   run/machine.cpp
   run/scene_geometry.cpp

@@ -13,7 +13,7 @@
 namespace lbm {
 
 /// An output file that could not be written (a full disk, a directory that is not writable):
-/// the run stops, keeping its last good checkpoint (run/runner.cpp).
+/// the run stops, keeping its last good checkpoint (run/run_loop.hpp).
 class WriteError : public Error {
  public:
   using Error::Error;

@@ -1,7 +1,7 @@
 /// \brief HDF5 checkpoints: named one-dimensional arrays (double, float, uint8) and scalar
 /// attributes (numbers and strings) in one file, written to a temporary name and renamed, so a
 /// crash leaves the previous checkpoint intact. What goes in is the solver's and the run's
-/// business (solver/free_surface_solver.hpp, run/runner.cpp); this module only stores and checks.
+/// business (solver/free_surface_solver.hpp, run/free_surface_run_impl.hpp); this module only stores and checks.
 ///
 /// A checkpoint split over ranks (parallel/checkpoint.hpp) is a manifest and one piece file per
 /// rank: each piece holds its rank's block of every per-cell array, and the manifest holds the

@@ -1,4 +1,4 @@
-/// \brief The run of a case, whatever its model (run/runner.cpp for the free surface,
+/// \brief The run of a case, whatever its model (run/free_surface_run_impl.hpp for the free surface,
 /// run/colour_gradient_run.cpp for two resolved fluids) and however its steps are taken (serially
 /// or on MPI ranks, run/stepper.hpp, chosen once): the start-up table, the output directory's first
 /// files, steps in chunks of run.output_interval with the stability check every kCheckEvery

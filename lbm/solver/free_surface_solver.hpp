@@ -268,7 +268,7 @@ class FreeSurfaceSolver {
   /// populations (one array per direction: population i that each cell sent, in either layout),
   /// flags, masses, fills and the per-cell tau. The other fields are rebuilt or rewritten each step
   /// before they are read, so a state saved and loaded through this visitor continues bit for bit
-  /// (run/runner.cpp stores it in a checkpoint), whichever layout wrote it and reads it. In place,
+  /// (run/free_surface_run_impl.hpp stores it in a checkpoint), whichever layout wrote it and reads it. In place,
   /// the slots are rearranged into the two-lattice order (InPlacePdf::to_cellwise), which the
   /// next step (or state_loaded) undoes.
   template <class Visitor>

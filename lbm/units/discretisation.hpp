@@ -27,7 +27,7 @@ namespace lbm {
 
 /// The lattice's Mach limit: the error of the weakly compressible model grows as Ma^2 (9 % here)
 /// and the equilibrium nears losing positivity. The set-up refuses a larger numerics.mach_max; a run
-/// whose speed passes it is reported as not sound (run/runner.cpp).
+/// whose speed passes it is reported as not sound (run/free_surface_run_impl.hpp).
 inline constexpr double kMachLimit = 0.3;
 
 /// The largest numerics.mach_max accepted. The expected speed is not the largest: a surface's
