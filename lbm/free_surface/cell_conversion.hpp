@@ -60,10 +60,10 @@ void select_cells(const std::vector<index_t>& list, std::vector<index_t>& out, K
 
 /// The refilled populations of one new interface cell from the `count` liquid neighbours it
 /// averages (their stored populations `nb`, their fill weights `weight`, their box coordinates
-/// x, y `xy`): the mean equilibrium plus
-/// the mean non-equilibrium part. Out of line and on plain arrays, so that every layout of the
-/// populations runs this same code (GCC fuses multiply-adds per inlined copy, -ffp-contract=fast,
-/// and a copy inlined into another caller changes the last bits).
+/// x, y `xy`): the mean equilibrium plus the mean non-equilibrium part. Out of line and on plain
+/// arrays, so that every layout of the populations runs this same code (GCC fuses multiply-adds
+/// per inlined copy, -ffp-contract=fast, and a copy inlined into another caller changes the last
+/// bits).
 template <Real T>
 [[gnu::noinline]] void refilled_populations(const T (*nb)[D3Q19::Q], const double* weight, const int (*xy)[2],
                                             int count, const BodyForce& body, T (&out)[D3Q19::Q]) {

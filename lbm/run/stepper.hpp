@@ -10,10 +10,9 @@
 /// broadcasts what comes next (run/ranks.hpp RankCommand); the followers (follow) wait for it.
 ///
 /// A Model (run/free_surface_model.hpp, run/colour_gradient_model.hpp) provides
-///   types Solver (the whole box's), StageTimes (static stage_times(solver): seconds per stage), RankSolver (a rank's
-///   block's: its state arrays are the
-///     Solver's, so one gathers into the other), Fields (a step's per-cell outputs,
-///     Fields(cells)), Scan, Mass, Counts;
+///   types Solver (the whole box's), RankSolver (a rank's block's: its state arrays are the
+///     Solver's, so one gathers into the other), StageTimes (static stage_times(solver): seconds
+///     per stage), Fields (a step's per-cell outputs, Fields(cells)), Scan, Mass, Counts;
 ///   const Scene& sc;  static constexpr int kHalo;
 ///   parallel::Block block(comm) const;                 // this rank's block
 ///   parallel::Distributed<RankSolver> distributed(comm) const;
