@@ -129,12 +129,9 @@ class CellConversion {
   ///    lists the marked ones (fs.marked). Returns whether any cell converts.
   bool mark() {
     for_each_listed(surface(), [&](index_t n) {
-      bool gas = false, liquid = false, fluid = false;
-      neighbours(n, [&](int, index_t nb) {
-        gas = gas || (flags_[nb] & kGas);
-        liquid = liquid || (flags_[nb] & kLiquid);
-        fluid = fluid || (flags_[nb] & kFluid);
-      });
+      std::uint8_t around = 0;  // the flag bits of the neighbours, or-ed
+      neighbours(n, [&](int, index_t nb) { around |= flags_[nb]; });
+      const bool gas = around & kGas, liquid = around & kLiquid, fluid = around & kFluid;
       const double m = fs_.mass[std::size_t(n)], rho = cell_density_double(f_, n);
       fs_.conv[std::size_t(n)] = kKeep;
       if (m > (1 + kappa_) * rho || !gas)
