@@ -188,13 +188,14 @@ MuI grains() {
   return m;
 }
 
-/// The single-phase solver (AA in place) and the free-surface solver (two lattices) with every cell
-/// liquid run the same physics: a drum with moving interpolated walls under gravity, mu(I).
+/// The single-phase solver (AA in place) and the free-surface solver on two lattices (its layout on
+/// MPI ranks) with every cell liquid run the same physics: a drum with moving interpolated walls
+/// under gravity, mu(I).
 TEST(FastKernel, InPlaceSolverMatchesTheTwoLatticeSolverInADrum) {
   const SolverSetup s = drum_setup({24, 24, 3}, Vec3(11.6, 11.3, 0), 10.2, -0.004, -2e-5);
   const MuI m = grains();
   LatticeSolver<double, TRT, MuI> inplace(s, TRT{}, m);
-  FreeSurfaceSolver<double, TRT, MuI> two(s, TRT{}, m);
+  FreeSurfaceSolver<double, TRT, MuI, Kernel::kFast, Layout::kTwoLattice> two(s, TRT{}, m);
   auto state = [&](int, int y, int) {
     const double rho = 1.0 + 3.0 * 2e-5 * (12.0 - y);
     return Macro{rho, 0.0, 0.0, 0.0};
