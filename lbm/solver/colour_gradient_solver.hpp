@@ -518,14 +518,33 @@ class ColourGradientSolver {
     grain_clips_ = c;
   }
 
+  /// dst[x] = src[x - cx] along one row (x - cx wrapped into the row) for every cell that is not a
+  /// wall; a wall cell keeps what dst holds. Branch-free, so that the loop vectorises.
+  static void pull_row(T* __restrict dst, const T* __restrict src, const std::uint8_t* __restrict flag, int nx,
+                       int cx) {
+    auto pull = [&](int x, int from) { dst[x] = (flag[x] & kWall) ? dst[x] : src[from]; };
+    const int first = cx > 0 ? 1 : 0, last = cx < 0 ? nx - 1 : nx;
+    for (int x = first; x < last; ++x) pull(x, x - cx);
+    if (cx > 0) pull(0, nx - 1);
+    if (cx < 0) pull(nx - 1, 0);
+  }
+
   void stream() {
     const Grid& g = grid();
-    for_each_fluid_cell([&](int x, index_t n, const RowNeighbours& row) {
-      for (int i = 0; i < L::Q; ++i) {
-        const index_t from = row.at(x, i, -1);
-        r_next_(n, i) = r_(from, i), b_next_(n, i) = b_(from, i);
+    // Pull streaming of both colours into the fluid cells, a row and a direction at a time.
+    const std::uint8_t* flags = flags_.data();
+#pragma omp parallel for collapse(2) schedule(static) if (g.size() > 4096)
+    for (int z = 0; z < g.nz; ++z) {
+      for (int y = 0; y < g.ny; ++y) {
+        const std::size_t row = std::size_t(g.index(0, y, z));
+        for (int i = 0; i < L::Q; ++i) {
+          const std::size_t from =
+              std::size_t(g.index(0, Grid::wrap_near(y - L::c[i][1], g.ny), Grid::wrap_near(z - L::c[i][2], g.nz)));
+          pull_row(r_next_.dir(i) + row, r_.dir(i) + from, flags + row, g.nx, L::c[i][0]);
+          pull_row(b_next_.dir(i) + row, b_.dir(i) + from, flags + row, g.nx, L::c[i][0]);
+        }
       }
-    });
+    }
     // Wall links: the population leaving into the wall (dir j) returns as i = opposite(j), with
     // the moving-wall momentum 6 w_i rho_k c_i.u_w of each colour. On a curved (staircase) wall
     // these terms do not sum to zero over a cell's links: the wall adds mass where its steps move
