@@ -32,8 +32,10 @@ if(LBM_NATIVE AND NOT LBM_SANITIZE)
   add_compile_options(-march=native)
 endif()
 if(LBM_SANITIZE)
-  # -O1: the unrolled, inlined kernels in all their template variants took about 20 minutes to
-  # build at -O2 under the sanitizers (docs/performance.md); -O1 keeps ASan's usual set-up.
+  # AddressSanitizer's instrumentation of the kernels forced inline (LBM_INLINE, core/types.hpp)
+  # into whole unrolled cell loops took over ten minutes per test source; left to the compiler's
+  # own inlining, 80 s. -O1 keeps ASan's usual set-up.
+  add_compile_definitions(LBM_NO_FORCED_INLINE)
   add_compile_options(-O1 -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
@@ -45,7 +47,10 @@ if(NOT LBM_GIT_HASH)
 endif()
 
 add_subdirectory(lbm)
-add_subdirectory(apps)
+# The sanitizer build runs the quick tests alone: no apps, no runs (lbm/CMakeLists.txt).
+if(NOT LBM_SANITIZE)
+  add_subdirectory(apps)
+endif()
 
 if(LBM_BUILD_TESTS)
   enable_testing()

@@ -8,10 +8,17 @@
 #include <Eigen/Dense>
 
 /// Forces inlining of the small functions a vectorised cell loop calls (a call in the loop body
-/// stops GCC from vectorising it).
+/// stops GCC from vectorising it). The sanitizer build (LBM_NO_FORCED_INLINE) leaves the choice to
+/// the compiler: the same code, but AddressSanitizer's instrumentation of the fully inlined kernels
+/// took minutes per translation unit.
+#ifdef LBM_NO_FORCED_INLINE
+#define LBM_INLINE inline
+#define LBM_INLINE_LAMBDA
+#else
 #define LBM_INLINE inline __attribute__((always_inline))
 /// The same for a lambda: [&](auto i) LBM_INLINE_LAMBDA { ... }.
 #define LBM_INLINE_LAMBDA __attribute__((always_inline))
+#endif
 
 namespace lbm {
 
