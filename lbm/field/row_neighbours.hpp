@@ -17,11 +17,6 @@ class RowNeighbours {
       base_[i] = g.index(0, Grid::wrap_near(y + c[1], g.ny), Grid::wrap_near(z + c[2], g.nz));
     }
   }
-  /// The neighbour x + c_i of cell x of the row, or x - c_i with `sign` = -1.
-  index_t at(int x, int i, int sign = 1) const {
-    const int i_row = sign > 0 ? i : D3Q19::opposite(i);
-    return base_[i_row] + Grid::wrap_near(x + sign * D3Q19::c[i][0], nx_);
-  }
   /// All 19 neighbours x + c_i of cell x.
   void of(int x, index_t* out) const {
     for (int i = 0; i < D3Q19::Q; ++i) out[i] = base_[i] + Grid::wrap_near(x + D3Q19::c[i][0], nx_);
