@@ -17,6 +17,8 @@ class RowNeighbours {
       base_[i] = g.index(0, Grid::wrap_near(y + c[1], g.ny), Grid::wrap_near(z + c[2], g.nz));
     }
   }
+  /// The first cell (x = 0) of the row (y + c_i[1], z + c_i[2]).
+  index_t row(int i) const { return base_[i]; }
   /// All 19 neighbours x + c_i of cell x.
   void of(int x, index_t* out) const {
     for (int i = 0; i < D3Q19::Q; ++i) out[i] = base_[i] + Grid::wrap_near(x + D3Q19::c[i][0], nx_);

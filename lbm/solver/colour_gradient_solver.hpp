@@ -536,10 +536,10 @@ class ColourGradientSolver {
 #pragma omp parallel for collapse(2) schedule(static) if (g.size() > 4096)
     for (int z = 0; z < g.nz; ++z) {
       for (int y = 0; y < g.ny; ++y) {
-        const std::size_t row = std::size_t(g.index(0, y, z));
+        const RowNeighbours nb(g, y, z);
+        const std::size_t row = std::size_t(nb.row(0));
         for (int i = 0; i < L::Q; ++i) {
-          const std::size_t from =
-              std::size_t(g.index(0, Grid::wrap_near(y - L::c[i][1], g.ny), Grid::wrap_near(z - L::c[i][2], g.nz)));
+          const std::size_t from = std::size_t(nb.row(L::opposite(i)));
           pull_row(r_next_.dir(i) + row, r_.dir(i) + from, flags + row, g.nx, L::c[i][0]);
           pull_row(b_next_.dir(i) + row, b_.dir(i) + from, flags + row, g.nx, L::c[i][0]);
         }
