@@ -65,7 +65,7 @@ struct CellCollision {
   T dev[6];  ///< Pi*_dev: xx yy zz xy xz yz
   /// Bits 0-1: 0 none, 1 raised to tau_min, 2 lowered to tau_max, 3 unyielded (also at tau_max);
   /// bit 2 (4): not clipped, and the inertial number outside the law's well-posed range.
-  int clip;
+  LaneInt<T> clip;
 };
 
 /// Collides one cell: `f` holds its pulled populations (f_0 already corrected by rest_shift);
@@ -133,14 +133,14 @@ LBM_INLINE CellCollision<T> collide_cell(const T (&f)[D3Q19::Q], T (&g)[D3Q19::Q
 
   // The rheology gives omega+ = 1/tau+ (rheology/relaxation.hpp), clipped in omega: the same
   // bounds as tau_min, tau_max, without a division for the clip.
-  int clip = 0;
+  LaneInt<T> clip = 0;
   T wp = clip_omega(relaxation_rate(rheology, n, cell, tau_prev), k.omega_min, k.omega_max, clip);
   // A cell governed by the law (not clipped) whose inertial number lies outside the law's
   // well-posed range (rheology/well_posedness.hpp) is counted: bit 2 of the clip code. Both tests
   // are evaluated (&, not &&): a short-circuit keeps GCC from vectorising the cell loop, which then
   // runs 4x slower (lbm_bench --model trt_mu_i).
   if constexpr (requires { rheology.ill_posed(cell, wp); })
-    clip |= int((clip == 0) & rheology.ill_posed(cell, wp)) << 2;
+    clip |= LaneInt<T>((clip == 0) & rheology.ill_posed(cell, wp)) << 2;
   if (interface) wp = std::min(wp, k.omega_max_interface);
   const T tau = T(1) / wp;
   const T wm = collision.omega_minus(wp);

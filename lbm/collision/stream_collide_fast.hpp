@@ -94,9 +94,9 @@ struct FastInputs {
 /// st.out[i][x] if `store` (a masked lane of a run's last vector writes nothing). Returns the clip
 /// code (CellCollision::clip).
 template <Real T, Extras E, bool Rot, class Collision, class Rheology>
-LBM_INLINE int fast_cell(const Streams<T>& st, index_t x, index_t n, bool interface, const FastInputs<T>& a,
-                         const CollisionConstants<T>& k, const Collision& collision, const Rheology& rheology, T px,
-                         T py, bool store = true) {
+LBM_INLINE LaneInt<T> fast_cell(const Streams<T>& st, index_t x, index_t n, bool interface, const FastInputs<T>& a,
+                                const CollisionConstants<T>& k, const Collision& collision, const Rheology& rheology,
+                                T px, T py, bool store = true) {
   using L = D3Q19;
   T f[L::Q], post[L::Q];
   unroll<0, L::Q>([&](auto i) LBM_INLINE_LAMBDA { f[i] = st.in[i][x]; });
@@ -174,12 +174,14 @@ void flush_batch(CellBatch<T, V>& b, bool interface, const FastInputs<T>& a, con
   Streams<T> sb;
   for (int i = 0; i < Q; ++i) sb.in[i] = b.in[i], sb.out[i] = b.out[i];
   sb.tau_in = b.tau_in, sb.tau_out = b.tau_out;
-  const int count = b.count;
-  int run_min = 0, run_max = 0, run_uny = 0, run_ill = 0;
-#pragma omp simd reduction(+ : run_min, run_max, run_uny, run_ill)
-  for (int l = 0; l < V; ++l) {
+  const LaneInt<T> count = b.count;
+  // Lane-wide integers only in the loop (rheology/bounds.hpp: LaneInt).
+  LaneInt<T> run_min = 0, run_max = 0, run_uny = 0, run_ill = 0;
+#pragma omp simd simdlen(V) reduction(+ : run_min, run_max, run_uny, run_ill)
+  for (LaneInt<T> l = 0; l < V; ++l) {
     const bool mine = l < count;
-    const int clip = fast_cell<T, E, Rot>(sb, l, b.n[l], interface, a, k, collision, rheology, b.px[l], b.py[l], mine);
+    const LaneInt<T> clip =
+        fast_cell<T, E, Rot>(sb, l, b.n[l], interface, a, k, collision, rheology, b.px[l], b.py[l], mine);
     run_min += mine && (clip & 3) == 1, run_max += mine && (clip & 3) >= 2, run_uny += mine && (clip & 3) == 3;
     run_ill += mine && clip >= 4;
   }
@@ -252,12 +254,25 @@ ClipCounts fast_sweep(const PdfField<T>* src, PdfField<T>& dst, const ActiveRows
         int end = x;
         while (end < interior_hi && (flags[end + 1] & kFluid)) ++end;
         const int whole_end = x + (end - x + 1) / V * V;  // one past the last whole vector
-        int run_min = 0, run_max = 0, run_uny = 0, run_ill = 0;
-#pragma omp simd reduction(+ : run_min, run_max, run_uny, run_ill)
-        for (int c = x; c < whole_end; ++c) {
-          const int clip = fast_cell<T, E, Rot>(st, c, base + c, false, a, k, collision, rheology, T(c), T(y));
-          run_min += (clip & 3) == 1, run_max += (clip & 3) >= 2, run_uny += (clip & 3) == 3, run_ill += clip >> 2;
-        }
+        // Lane-wide integers only (rheology/bounds.hpp: LaneInt), the loop index too.
+        LaneInt<T> run_min = 0, run_max = 0, run_uny = 0, run_ill = 0;
+        // One vector: the V cells from x0, of which those in [from, to] are collided and stored
+        // (all of them unless Masked). A loop of exactly V lanes, so that GCC makes it one vector
+        // with no remainder loop.
+        using Lane = LaneInt<T>;
+        const T ty = T(y);  // converted here: an int converted inside the loop is a 32-bit lane too
+        auto vector = [&]<bool Masked>(Lane x0, Lane from, Lane to) LBM_INLINE_LAMBDA {
+#pragma omp simd simdlen(V) reduction(+ : run_min, run_max, run_uny, run_ill)
+          for (Lane l = 0; l < V; ++l) {
+            const Lane c = x0 + l;
+            const bool mine = !Masked || (c >= from && c <= to);
+            const LaneInt<T> clip =
+                fast_cell<T, E, Rot>(st, c, base + c, false, a, k, collision, rheology, T(c), ty, mine);
+            run_min += mine && (clip & 3) == 1, run_max += mine && (clip & 3) >= 2;
+            run_uny += mine && (clip & 3) == 3, run_ill += mine && clip >= 4;
+          }
+        };
+        for (int x0 = x; x0 < whole_end; x0 += V) vector.template operator()<false>(x0, x0, x0 + V - 1);
         // The rest (fewer than V cells): one more vector over a window of V cells inside the row
         // that ends on the run's last cell, storing only the rest's lanes. The other lanes read
         // valid slots (cells done already, walls, gas) and store nothing; so every cell is
@@ -265,17 +280,11 @@ ClipCounts fast_sweep(const PdfField<T>* src, PdfField<T>& dst, const ActiveRows
         if (whole_end <= end) {
           const int w0 = std::max(first_vec, end - V + 1);
           if (w0 + V - 1 <= last_vec) {
-#pragma omp simd reduction(+ : run_min, run_max, run_uny, run_ill)
-            for (int c = w0; c < w0 + V; ++c) {
-              const bool mine = c >= whole_end && c <= end;
-              const int clip =
-                  fast_cell<T, E, Rot>(st, c, base + c, false, a, k, collision, rheology, T(c), T(y), mine);
-              run_min += mine && (clip & 3) == 1, run_max += mine && (clip & 3) >= 2;
-              run_uny += mine && (clip & 3) == 3, run_ill += mine && clip >= 4;
-            }
+            vector.template operator()<true>(w0, whole_end, end);
           } else {
             for (int c = whole_end; c <= end; ++c) {
-              const int clip = fast_cell<T, E, Rot>(st, c, base + c, false, a, k, collision, rheology, T(c), T(y));
+              const LaneInt<T> clip =
+                  fast_cell<T, E, Rot>(st, c, base + c, false, a, k, collision, rheology, T(c), T(y));
               run_min += (clip & 3) == 1, run_max += (clip & 3) >= 2, run_uny += (clip & 3) == 3, run_ill += clip >> 2;
             }
           }

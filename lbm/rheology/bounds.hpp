@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <type_traits>
 
 #include "lbm/core/types.hpp"
 
@@ -32,10 +33,16 @@ LBM_INLINE T clip_tau(T tau, T tau_min, T tau_max, int& clip) {
   return tau;
 }
 
+/// An integer as wide as T (the clip code in the kernels' vectorised cell loop): a 32-bit integer
+/// beside doubles makes GCC vectorise the whole loop for the integer's lanes, two half-width
+/// registers per double (docs/performance.md).
+template <class T>
+using LaneInt = std::conditional_t<sizeof(T) == 8, std::int64_t, std::int32_t>;
+
 /// The same bounds on omega = 1/tau (the collision's form): omega kept in [omega_min, omega_max]
 /// = [1/tau_max, 1/tau_min], with the same codes (an unyielded cell has omega 0; NaN takes code 2).
-template <class T>
-LBM_INLINE T clip_omega(T omega, T omega_min, T omega_max, int& clip) {
+template <class T, class Code>
+LBM_INLINE T clip_omega(T omega, T omega_min, T omega_max, Code& clip) {
   clip = 0;
   if (!(omega >= omega_min)) {
     clip = omega == T(0) ? 3 : 2;
