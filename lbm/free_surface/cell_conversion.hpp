@@ -128,17 +128,20 @@ class CellConversion {
   /// 1. Marks each interface cell kInterfaceToFluid, kInterfaceToGas or kKeep into fs.conv and
   ///    lists the marked ones (fs.marked). Returns whether any cell converts.
   bool mark() {
-    for_each_listed(surface(), [&](index_t n) {
-      std::uint8_t around = 0;  // the flag bits of the neighbours, or-ed
-      neighbours(n, [&](int, index_t nb) { around |= flags_[nb]; });
-      const bool gas = around & kGas, liquid = around & kLiquid, fluid = around & kFluid;
-      const double m = fs_.mass[std::size_t(n)], rho = cell_density_double(f_, n);
-      fs_.conv[std::size_t(n)] = kKeep;
-      if (m > (1 + kappa_) * rho || !gas)
-        fs_.conv[std::size_t(n)] = kInterfaceToFluid;
-      else if (m < -kappa_ * rho || !liquid || !fluid)
-        fs_.conv[std::size_t(n)] = kInterfaceToGas;
-    });
+    for_each_listed(
+        surface(),
+        [&](index_t n) {
+          std::uint8_t around = 0;  // the flag bits of the neighbours, or-ed
+          neighbours(n, [&](int, index_t nb) { around |= flags_[nb]; });
+          const bool gas = around & kGas, liquid = around & kLiquid, fluid = around & kFluid;
+          const double m = fs_.mass[std::size_t(n)], rho = cell_density_double(f_, n);
+          fs_.conv[std::size_t(n)] = kKeep;
+          if (m > (1 + kappa_) * rho || !gas)
+            fs_.conv[std::size_t(n)] = kInterfaceToFluid;
+          else if (m < -kappa_ * rho || !liquid || !fluid)
+            fs_.conv[std::size_t(n)] = kInterfaceToGas;
+        },
+        128);  // 18 neighbours and a density per cell: worth two threads from a few hundred cells
     detail::select_cells(surface(), fs_.marked, [&](index_t n) { return fs_.conv[std::size_t(n)] != kKeep; });
     return !fs_.marked.empty();
   }
